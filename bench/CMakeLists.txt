@@ -6,3 +6,6 @@ target_link_libraries(evaluator_sweep PRIVATE fastwake_fmm nlohmann_json::nlohma
 
 add_executable(fma_peak fma_peak.cpp)
 target_link_libraries(fma_peak PRIVATE benchmark::benchmark OpenMP::OpenMP_CXX fastwake_warnings)
+
+add_executable(operator_benchmark operator_benchmark.cpp)
+target_link_libraries(operator_benchmark PRIVATE fastwake_fmm benchmark::benchmark fastwake_warnings)

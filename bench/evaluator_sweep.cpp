@@ -1,25 +1,33 @@
 // Speed and accuracy sweep of the fast evaluators against direct summation, all in one run.
 //
 //   evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake|random|rings --tolerance 1e-6
-//                   [--repeats 5] [--threads N] [--core-fraction F] --json FILE
+//                   [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T]
+//                   [--skip-treecode] --json FILE
 //
 // --core-fraction sets TreecodeOptions::core_fraction (the core criterion's ε as a fraction of the
-// tolerance; default 1/30), to measure its cost.
-// For each size N (number of segments) it builds the geometry, times DirectEvaluator and
-// TreecodeEvaluator (tolerance-driven defaults) on the same segments and targets — one warm-up call
-// each, then the median wall time of `repeats` calls — and compares the results:
+// tolerance; default 1/30), --order and --theta override the tolerance-driven choices of both fast
+// evaluators (to measure error against order), --skip-treecode leaves the treecode out.
+// For each size N (number of segments) it builds the geometry, times DirectEvaluator,
+// TreecodeEvaluator and FmmEvaluator (tolerance-driven defaults) on the same segments and targets —
+// one warm-up call each, then the median wall time of `repeats` calls — and compares the results:
 //   rel_l2  = ‖u_fast − u_direct‖₂ / ‖u_direct‖₂ over all (or the sampled) targets,
 //   max_rel = max_t |u_fast,t − u_direct,t| / RMS_t |u_direct,t|   (largest error on the RMS scale).
 // Above 1e5 segments the direct reference runs on a fixed, seeded sample of 2000 targets and direct_s
 // is extrapolated linearly in the number of targets (direct_sampled = true).
-// The FMM is not built yet: its columns are null. peak_rss_mb is the process's peak resident set
-// so far (getrusage), so it is monotone over a sweep in increasing size.
+// peak_rss_mb is the process's peak resident set so far (getrusage), so it is monotone over a sweep
+// in increasing size; fmm_phases holds the FMM's phase wall times of its last timed call.
 //
 // Geometries (targets = wake nodes):
-//   rotor-wake  two-bladed free-wake lattice, R = 1: trailing and shed segments of ring strips shed
-//               from r = 0.2…1 over 5 turns, pitch 0.1 R per turn, mild contraction, bound
-//               circulation ~ r²√(1−r²) with a 5 % unsteady ripple; Vatistas core rc = 0.005 R.
-//               Targets = lattice nodes ≈ N/2.
+//   rotor-wake  the wake of a long free-wake run: a two-bladed lattice, R = 1, trailing and shed
+//               segments of 20 ring strips shed from r = 0.2…1 (tip-clustered) at 10° per step, so
+//               36 rows per turn and ≈ 2950 segments per turn: N sets the wake's length (1e4 ≈ 3.4
+//               turns, 1e6 ≈ 340 turns), as it grows in a simulation. The wake descends 0.1 R per
+//               turn at the blade, speeding up to the far-wake 0.6 R per turn of hover momentum
+//               theory at CT = 0.0046 (see rotor_wake()); mild contraction, bound circulation ~ r²√(1−r²) with a 5 % unsteady ripple; Vatistas core
+//               rc = 0.005 R (the Caradonna–Tung case's). Targets = lattice nodes ≈ N/2.
+//   rotor-wake-5turns  the same lattice refined instead: always 5 turns at a constant 0.1 R per
+//               turn, radial and azimuthal resolution growing as √N (the sweep's geometry before
+//               the FMM landed; a dense stress case).
 //   random      N segments of length ≤ 0.17 in the unit box, Γ ∈ [−1, 1], rc ∈ [0, 0.005];
 //               targets = the start points of every second segment (N/2).
 //   rings       coaxial rings of radius 1, spacing 0.05, rc = 0.01; targets = every second ring node.
@@ -40,6 +48,7 @@
 #include <vector>
 
 #include "fmm/evaluator.hpp"
+#include "fmm/fmm.hpp"
 #include "fmm/treecode.hpp"
 
 namespace {
@@ -51,15 +60,16 @@ struct Problem {
   Points targets;
 };
 
-Problem rotor_wake(long n) {
-  const int blades = 2, turns = 5;
-  const int nr = std::max(4, static_cast<int>(std::lround(std::sqrt(n / 4.0) / 6.0)));
-  const int nt = std::max(3, static_cast<int>(std::ceil(n / (4.0 * nr))));
+// nr radial nodes, nt rows over `turns` turns; `descent(ψ)` is the wake's depth below the rotor
+// after azimuth ψ (in R).
+template <class Descent>
+Problem rotor_lattice(int nr, int nt, double turns, Descent&& descent) {
+  const int blades = 2;
   auto radius = [&](int i) { return 0.2 + 0.8 * (1 - std::cos(0.5 * kPi * i / (nr - 1))); };  // tip-clustered
   auto node = [&](int b, int i, int t) {
     const double psi = 2 * kPi * turns * t / (nt - 1), phi = b * 2 * kPi / blades - psi;
     const double r = radius(i) * (0.78 + 0.22 * std::exp(-psi / kPi));
-    return Vec3(r * std::cos(phi), r * std::sin(phi), -0.1 * psi / (2 * kPi));
+    return Vec3(r * std::cos(phi), r * std::sin(phi), -descent(psi));
   };
   auto ring = [&](int i, int t) {  // ring strip i (between radial nodes i, i+1), row t; 0 outside
     if (i < 0 || i >= nr - 1 || t < 0 || t >= nt - 1) return 0.0;
@@ -85,6 +95,25 @@ Problem rotor_wake(long n) {
     for (int i = 0; i < nr; ++i)
       for (int t = 0; t < nt; ++t) p.targets.col((b * nr + i) * nt + t) = node(b, i, t);
   return p;
+}
+
+// Fixed resolution, length ∝ N: 2 blades × (21 trailing + 20 shed) per row. The wake descends
+// 0.1 R per turn at the blade and speeds up to 0.6 R per turn, the far-wake speed 2·v_i of hover
+// momentum theory at the Caradonna–Tung thrust (v_i = ΩR·√(CT/2), CT = 0.0046: 2·v_i·2π/Ω = 0.60 R):
+// pitch(ψ) = 0.6 − 0.5·exp(−ψ/2π) R per turn.
+Problem rotor_wake(long n) {
+  const int nr = 21, per_turn = 36;
+  const int nt = std::max(3, static_cast<int>(std::lround(n / (2.0 * (2 * nr - 1)))));
+  return rotor_lattice(nr, nt, (nt - 1) / static_cast<double>(per_turn), [](double psi) {
+    const double turns = psi / (2 * kPi);
+    return 0.6 * turns - 0.5 * (1 - std::exp(-turns));
+  });
+}
+
+Problem rotor_wake_5turns(long n) {
+  const int nr = std::max(4, static_cast<int>(std::lround(std::sqrt(n / 4.0) / 6.0)));
+  const int nt = std::max(3, static_cast<int>(std::ceil(n / (4.0 * nr))));
+  return rotor_lattice(nr, nt, 5.0, [](double psi) { return 0.1 * psi / (2 * kPi); });
 }
 
 Problem random_cloud(long n) {
@@ -146,7 +175,7 @@ double peak_rss_mb() {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "evaluator_sweep: " << why
             << "\nusage: evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake|random|rings --tolerance 1e-6"
-               " [--repeats 5] [--threads N] [--core-fraction F] --json FILE\n";
+               " [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T] [--skip-treecode] --json FILE\n";
   std::exit(2);
 }
 
@@ -157,7 +186,9 @@ int main(int argc, char** argv) {
   std::string geometry = "rotor-wake", json_path;
   double tolerance = 1e-6;
   int repeats = 5, threads = 0;
-  double core_fraction = TreecodeOptions{}.core_fraction;
+  double core_fraction = TreecodeOptions{}.core_fraction, theta = 0;
+  int order = -1;
+  bool skip_treecode = false;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -183,6 +214,12 @@ int main(int argc, char** argv) {
         threads = std::stoi(value());
       } else if (a == "--core-fraction") {
         core_fraction = std::stod(value());
+      } else if (a == "--order") {
+        order = std::stoi(value());
+      } else if (a == "--theta") {
+        theta = std::stod(value());
+      } else if (a == "--skip-treecode") {
+        skip_treecode = true;
       } else if (a == "--json") {
         json_path = value();
       } else {
@@ -193,7 +230,8 @@ int main(int argc, char** argv) {
     usage("bad number");
   }
   if (sizes.empty()) usage("--sizes is required");
-  if (geometry != "rotor-wake" && geometry != "random" && geometry != "rings") usage("unknown geometry " + geometry);
+  if (geometry != "rotor-wake" && geometry != "rotor-wake-5turns" && geometry != "random" && geometry != "rings")
+    usage("unknown geometry " + geometry);
   if (repeats < 1) usage("--repeats must be at least 1");
   if (threads > 0) omp_set_num_threads(threads);
 
@@ -201,13 +239,19 @@ int main(int argc, char** argv) {
   TreecodeOptions topt;
   topt.tolerance = tolerance;
   topt.core_fraction = core_fraction;
+  topt.order = order;
+  topt.theta = theta;
   nlohmann::json out = nlohmann::json::array();
   std::printf("geometry %s, tolerance %g, %d threads, median of %d after a warm-up\n", geometry.c_str(), tolerance,
               omp_get_max_threads(), repeats);
-  std::printf("%10s %9s %10s %10s %8s %10s %10s %3s %4s %8s %8s %8s\n", "segments", "targets", "direct_s",
-              "treecode_s", "speedup", "rel_l2", "max_rel", "p", "th", "build_s", "upward_s", "trav_s");
+  std::printf("%10s %9s %10s %10s %10s %8s %8s %10s %10s %10s %10s %3s %4s  fmm phases (s): build lists p2m m2m m2l l2l l2p near\n",
+              "segments", "targets", "direct_s", "treecode_s", "fmm_s", "tc_x", "fmm_x", "tc_rel_l2", "fmm_rel_l2",
+              "tc_max_rel", "fmm_max_rel", "p", "th");
   for (const long n : sizes) {
-    const Problem p = geometry == "rotor-wake" ? rotor_wake(n) : geometry == "random" ? random_cloud(n) : rings(n);
+    const Problem p = geometry == "rotor-wake"          ? rotor_wake(n)
+                      : geometry == "rotor-wake-5turns" ? rotor_wake_5turns(n)
+                      : geometry == "random"            ? random_cloud(n)
+                                                        : rings(n);
     const long ns = static_cast<long>(p.segments.size()), nt = static_cast<long>(p.targets.cols());
 
     // Direct reference, on a seeded sample of targets above 1e5 segments.
@@ -227,37 +271,53 @@ int main(int argc, char** argv) {
     const double direct_run = time_median(sampled ? 1 : repeats, [&] { direct.induced_velocity(p.segments, sample_targets, ref); });
     const double direct_s = direct_run * static_cast<double>(nt) / static_cast<double>(sample.size());
 
+    struct Errors {
+      double rel_l2, max_rel;
+    };
+    auto compare = [&](const Points& fast) {
+      double err2 = 0, ref2 = 0, err_max = 0;
+      for (size_t i = 0; i < sample.size(); ++i) {
+        const double e = (fast.col(sample[i]) - ref.col(Eigen::Index(i))).norm();
+        err2 += e * e;
+        ref2 += ref.col(Eigen::Index(i)).squaredNorm();
+        err_max = std::max(err_max, e);
+      }
+      return Errors{std::sqrt(err2 / ref2), err_max / std::sqrt(ref2 / static_cast<double>(sample.size()))};
+    };
+
     TreecodeEvaluator tree(kernel, topt);
     Points fast;
-    const double tree_s = time_median(repeats, [&] { tree.induced_velocity(p.segments, p.targets, fast); });
+    double tree_s = NAN;
+    Errors te{NAN, NAN};
+    if (!skip_treecode) {
+      tree_s = time_median(repeats, [&] { tree.induced_velocity(p.segments, p.targets, fast); });
+      te = compare(fast);
+    }
     const TreecodeStats st = tree.last_stats();
 
-    double err2 = 0, ref2 = 0, err_max = 0;
-    for (size_t i = 0; i < sample.size(); ++i) {
-      const double e = (fast.col(sample[i]) - ref.col(Eigen::Index(i))).norm();
-      err2 += e * e;
-      ref2 += ref.col(Eigen::Index(i)).squaredNorm();
-      err_max = std::max(err_max, e);
-    }
-    const double rel_l2 = std::sqrt(err2 / ref2);
-    const double max_rel = err_max / std::sqrt(ref2 / static_cast<double>(sample.size()));
+    FmmEvaluator fmm(kernel, topt);
+    const double fmm_s = time_median(repeats, [&] { fmm.induced_velocity(p.segments, p.targets, fast); });
+    const Errors fe = compare(fast);
+    const FmmStats fs = fmm.last_stats();
     const double rss = peak_rss_mb();
-    std::printf("%10ld %9ld %10.4g %10.4g %8.2f %10.3e %10.3e %3d %4.2f %8.3g %8.3g %8.3g%s\n", ns, nt, direct_s, tree_s,
-                direct_s / tree_s, rel_l2, max_rel, tree.parameters().order, tree.parameters().theta, st.build_s,
-                st.upward_s, st.traversal_s, sampled ? "  (direct sampled)" : "");
+    std::printf("%10ld %9ld %10.4g %10.4g %10.4g %8.2f %8.2f %10.3e %10.3e %10.3e %10.3e %3d %4.2f  %.3g %.3g %.3g %.3g %.3g %.3g %.3g %.3g%s\n",
+                ns, nt, direct_s, tree_s, fmm_s, direct_s / tree_s, direct_s / fmm_s, te.rel_l2, fe.rel_l2, te.max_rel,
+                fe.max_rel, fmm.parameters().order, fmm.parameters().theta, fs.build_s, fs.lists_s, fs.p2m_s, fs.m2m_s,
+                fs.m2l_s, fs.l2l_s, fs.l2p_s, fs.near_s, sampled ? "  (direct sampled)" : "");
     std::fflush(stdout);
+    auto num = [](double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); };
     out.push_back({{"geometry", geometry},
                    {"tolerance", tolerance},
                    {"threads", omp_get_max_threads()},
                    {"n_segments", ns},
                    {"n_targets", nt},
                    {"direct_s", direct_s},
-                   {"treecode_s", tree_s},
-                   {"fmm_s", nullptr},
-                   {"treecode_rel_l2", rel_l2},
-                   {"fmm_rel_l2", nullptr},
-                   {"treecode_max_rel", max_rel},
-                   {"fmm_max_rel", nullptr},
+                   {"treecode_s", num(tree_s)},
+                   {"fmm_s", fmm_s},
+                   {"treecode_rel_l2", num(te.rel_l2)},
+                   {"fmm_rel_l2", fe.rel_l2},
+                   {"treecode_max_rel", num(te.max_rel)},
+                   {"fmm_max_rel", fe.max_rel},
                    {"direct_sampled", sampled},
                    {"peak_rss_mb", rss},
                    {"treecode",
@@ -271,7 +331,27 @@ int main(int argc, char** argv) {
                      {"traversal_s", st.traversal_s},
                      {"cells", st.cells},
                      {"far_evaluations", st.far_evaluations},
-                     {"near_pairs", st.near_pairs}}}});
+                     {"near_pairs", st.near_pairs}}},
+                   {"fmm",
+                    {{"order", fmm.parameters().order},
+                     {"theta", fmm.parameters().theta},
+                     {"leaf_size", fmm.parameters().leaf_size},
+                     {"target_leaf_size", fmm.parameters().target_leaf_size},
+                     {"min_far_size", fmm.parameters().min_far_size},
+                     {"source_cells", fs.source_cells},
+                     {"target_cells", fs.target_cells},
+                     {"m2l", fs.m2l},
+                     {"m2p", fs.m2p},
+                     {"near_pairs", fs.near_pairs}}},
+                   {"fmm_phases",
+                    {{"tree_build_s", fs.build_s},
+                     {"lists_s", fs.lists_s},
+                     {"p2m_s", fs.p2m_s},
+                     {"m2m_s", fs.m2m_s},
+                     {"m2l_s", fs.m2l_s},
+                     {"l2l_s", fs.l2l_s},
+                     {"l2p_s", fs.l2p_s},
+                     {"near_s", fs.near_s}}}});
   }
   if (!json_path.empty()) {
     std::ofstream f(json_path);

@@ -4,6 +4,7 @@ add_library(fastwake_fmm
   octree.cpp
   expansion.cpp
   treecode.cpp
+  fmm.cpp
 )
 target_include_directories(fastwake_fmm PUBLIC ${PROJECT_SOURCE_DIR})
 # sqrt without errno and divisions that may be evaluated in masked-off SIMD lanes let the

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "fmm/fmm.hpp"
 #include "fmm/p2p.hpp"
 #include "fmm/treecode.hpp"
 
@@ -87,8 +88,7 @@ std::unique_ptr<VelocityEvaluator> make_evaluator(EvaluatorKind kind, const Segm
   if (kind == EvaluatorKind::Direct) return std::make_unique<DirectEvaluator>(kernel);
   if (kind == EvaluatorKind::Treecode)
     return std::make_unique<TreecodeEvaluator>(kernel, tree ? *tree : TreecodeOptions{});
-  throw std::invalid_argument("evaluator '" + std::string(to_string(kind)) +
-                              "' is not available in this version of FastWake (use \"direct\" or \"treecode\")");
+  return std::make_unique<FmmEvaluator>(kernel, tree ? *tree : TreecodeOptions{});
 }
 
 }  // namespace fastwake

@@ -81,6 +81,24 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
       }
   factorial_.assign(static_cast<size_t>(p_ + 2), 1.0);
   for (int i = 1; i <= p_ + 1; ++i) factorial_[static_cast<size_t>(i)] = factorial_[static_cast<size_t>(i - 1)] * i;
+  index_factorial_.resize(static_cast<size_t>(nd));
+  for (size_t i = 0; i < index_factorial_.size(); ++i)
+    index_factorial_[i] = factorial_[static_cast<size_t>(kx_[i])] * factorial_[static_cast<size_t>(ky_[i])] *
+                          factorial_[static_cast<size_t>(kz_[i])];
+  inv_index_factorial_.resize(index_factorial_.size());
+  for (size_t i = 0; i < index_factorial_.size(); ++i) inv_index_factorial_[i] = 1.0 / index_factorial_[i];
+  // M2L pairs (j, m) with |j| ≤ p, 1 ≤ |m| ≤ p + 1 − |j|, grouped by j.
+  m2l_begin_.assign(1, 0);
+  for (int j = 0; j < local_terms(); ++j) {
+    const auto ju = static_cast<size_t>(j);
+    for (int m = 1; m < nd; ++m) {
+      const auto mu = static_cast<size_t>(m);
+      if (kx_[ju] + ky_[ju] + kz_[ju] + kx_[mu] + ky_[mu] + kz_[mu] > p_ + 1) continue;
+      m2l_m_.push_back(m);
+      m2l_n_.push_back(term_index(kx_[ju] + kx_[mu], ky_[ju] + ky_[mu], kz_[ju] + kz_[mu]));
+    }
+    m2l_begin_.push_back(static_cast<int>(m2l_m_.size()));
+  }
 }
 
 namespace {
@@ -223,23 +241,17 @@ void SegmentExpansion::curl_form(const double* M, double* Q) const {
 
 namespace {
 
-// The far-field loop: the Taylor-coefficient recurrence and the curl-form sum, SIMD over the block's
-// targets; one clone per ISA picked at run time (as the P2P kernel), no FMA contraction.
-FASTWAKE_CLONES void evaluate_lanes(int nd, const int* const* down1, const int* const* down2, const double* ca_,
-                                    const double* cb_, const double* Q, const Vec3& c, const double* tx,
-                                    const double* ty, const double* tz, double* b, double* u, double* v, double* w) {
+// The Taylor coefficients b_m(r), |m| < nd, for one r per lane (rows of kTargetBlock in b, plus the
+// zero sentinel row nd), SIMD over the lanes: the recurrence of the file comment.
+FASTWAKE_CLONES void taylor_lanes(int nd, const int* const* down1, const int* const* down2, const double* ca_,
+                                  const double* cb_, const double* rx, const double* ry, const double* rz,
+                                  double* b) {
   constexpr int L = kTargetBlock;
-  alignas(64) double rx[L], ry[L], rz[L], inv_r2[L], uu[L], vv[L], ww[L];
+  alignas(64) double inv_r2[L];
   for (int t = 0; t < L; ++t) {
-    rx[t] = tx[t] - c.x();
-    ry[t] = ty[t] - c.y();
-    rz[t] = tz[t] - c.z();
     inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
     b[t] = std::sqrt(inv_r2[t]);
     b[nd * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
-    uu[t] = u[t];
-    vv[t] = v[t];
-    ww[t] = w[t];
   }
   for (int m = 1; m < nd; ++m) {
     const double* b1x = b + down1[0][m] * L;
@@ -250,15 +262,101 @@ FASTWAKE_CLONES void evaluate_lanes(int nd, const int* const* down1, const int* 
     const double* b2z = b + down2[2][m] * L;
     double* bm = b + m * L;
     const double ca = ca_[m], cb = cb_[m];
+#pragma omp simd
+    for (int t = 0; t < L; ++t)
+      bm[t] = (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
+  }
+}
+
+// u += Σ_m b_m Q_m per lane (the far-field sum of a curl form).
+FASTWAKE_CLONES void curl_sum_lanes(int nd, const double* b, const double* Q, double* u, double* v, double* w) {
+  constexpr int L = kTargetBlock;
+  alignas(64) double uu[L], vv[L], ww[L];
+  for (int t = 0; t < L; ++t) {
+    uu[t] = u[t];
+    vv[t] = v[t];
+    ww[t] = w[t];
+  }
+  for (int m = 1; m < nd; ++m) {
+    const double* bm = b + m * L;
     const double qx = Q[3 * m + 0], qy = Q[3 * m + 1], qz = Q[3 * m + 2];
 #pragma omp simd
     for (int t = 0; t < L; ++t) {
-      const double val =
-          (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
-      bm[t] = val;
-      uu[t] += val * qx;
-      vv[t] += val * qy;
-      ww[t] += val * qz;
+      uu[t] += bm[t] * qx;
+      vv[t] += bm[t] * qy;
+      ww[t] += bm[t] * qz;
+    }
+  }
+  for (int t = 0; t < L; ++t) {
+    u[t] = uu[t];
+    v[t] = vv[t];
+    w[t] = ww[t];
+  }
+}
+
+// U_j += (1/j!) Σ_m D_{m+j} Q̃_m for the lanes' sources, then summed over the lanes in lane order.
+// D: derivative rows (kTargetBlock each), qt: Q̃ rows [3m + component][lane].
+FASTWAKE_CLONES void m2l_pairs(int nl, const int* begin, const int* mi, const int* ni, const double* inv_jfact,
+                               const double* D, const double* qt, double* U) {
+  constexpr int L = kTargetBlock;
+  for (int j = 0; j < nl; ++j) {
+    alignas(64) double ax[L] = {}, ay[L] = {}, az[L] = {};
+    for (int k = begin[j]; k < begin[j + 1]; ++k) {
+      const double* d = D + ni[k] * L;
+      const double* q = qt + 3 * mi[k] * L;
+#pragma omp simd
+      for (int t = 0; t < L; ++t) {
+        ax[t] += d[t] * q[t];
+        ay[t] += d[t] * q[L + t];
+        az[t] += d[t] * q[2 * L + t];
+      }
+    }
+    double sx = 0, sy = 0, sz = 0;
+    for (int t = 0; t < L; ++t) {
+      sx += ax[t];
+      sy += ay[t];
+      sz += az[t];
+    }
+    U[3 * j + 0] += sx * inv_jfact[j];
+    U[3 * j + 1] += sy * inv_jfact[j];
+    U[3 * j + 2] += sz * inv_jfact[j];
+  }
+}
+
+// u += Σ_j U_j ρ^j per lane (ρ = target − z); pw: powers, 3 × (p + 1) rows of kTargetBlock.
+FASTWAKE_CLONES void l2p_lanes(int nl, int p, const int* kx, const int* ky, const int* kz, const double* U,
+                               const Vec3& z, const double* tx, const double* ty, const double* tz, double* pw,
+                               double* u, double* v, double* w) {
+  constexpr int L = kTargetBlock;
+  double* X = pw;
+  double* Y = pw + (p + 1) * L;
+  double* Z = pw + 2 * (p + 1) * L;
+  for (int t = 0; t < L; ++t) {
+    X[t] = Y[t] = Z[t] = 1;
+    const double rx = tx[t] - z.x(), ry = ty[t] - z.y(), rz = tz[t] - z.z();
+    for (int k = 1; k <= p; ++k) {
+      X[k * L + t] = X[(k - 1) * L + t] * rx;
+      Y[k * L + t] = Y[(k - 1) * L + t] * ry;
+      Z[k * L + t] = Z[(k - 1) * L + t] * rz;
+    }
+  }
+  alignas(64) double uu[L], vv[L], ww[L];
+  for (int t = 0; t < L; ++t) {
+    uu[t] = u[t];
+    vv[t] = v[t];
+    ww[t] = w[t];
+  }
+  for (int j = 0; j < nl; ++j) {
+    const double* x = X + kx[j] * L;
+    const double* y = Y + ky[j] * L;
+    const double* zz = Z + kz[j] * L;
+    const double qx = U[3 * j + 0], qy = U[3 * j + 1], qz = U[3 * j + 2];
+#pragma omp simd
+    for (int t = 0; t < L; ++t) {
+      const double mono = x[t] * y[t] * zz[t];
+      uu[t] += mono * qx;
+      vv[t] += mono * qy;
+      ww[t] += mono * qz;
     }
   }
   for (int t = 0; t < L; ++t) {
@@ -274,7 +372,94 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
                                 const double* tz, double* b, double* u, double* v, double* w) const {
   const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
   const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
-  evaluate_lanes(derivative_terms(), d1, d2, ca_.data(), cb_.data(), Q, c, tx, ty, tz, b, u, v, w);
+  alignas(64) double rx[kTargetBlock], ry[kTargetBlock], rz[kTargetBlock];
+  for (int t = 0; t < kTargetBlock; ++t) {
+    rx[t] = tx[t] - c.x();
+    ry[t] = ty[t] - c.y();
+    rz[t] = tz[t] - c.z();
+  }
+  taylor_lanes(derivative_terms(), d1, d2, ca_.data(), cb_.data(), rx, ry, rz, b);
+  curl_sum_lanes(derivative_terms(), b, Q, u, v, w);
+}
+
+void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,
+                           double* scratch) const {
+  constexpr int L = kTargetBlock;
+  const int nd = derivative_terms();
+  double* D = scratch;                                    // (nd + 1) rows
+  double* qt = scratch + static_cast<size_t>(nd + 1) * L;  // 3·nd rows
+  alignas(64) double rx[L], ry[L], rz[L];
+  for (int t = 0; t < L; ++t) {
+    const Vec3 r = t < count ? Vec3(z - centres[t]) : Vec3(1, 0, 0);  // idle lanes: finite, Q̃ = 0
+    rx[t] = r.x();
+    ry[t] = r.y();
+    rz[t] = r.z();
+  }
+  const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
+  const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
+  taylor_lanes(nd, d1, d2, ca_.data(), cb_.data(), rx, ry, rz, D);
+  for (int m = 0; m < nd; ++m) {
+    const double f = index_factorial_[static_cast<size_t>(m)], inv = inv_index_factorial_[static_cast<size_t>(m)];
+    for (int t = 0; t < L; ++t) D[m * L + t] *= f;  // D_n = n! b_n
+    for (int c = 0; c < 3; ++c)
+      for (int t = 0; t < L; ++t) qt[(3 * m + c) * L + t] = t < count ? Q[t][3 * m + c] * inv : 0.0;
+  }
+  m2l_pairs(local_terms(), m2l_begin_.data(), m2l_m_.data(), m2l_n_.data(), inv_index_factorial_.data(), D, qt, U);
+}
+
+// Re-centring a polynomial factorises into three one-dimensional shifts (x, then y, then z):
+//   U'_j = Σ_{k ≥ 0} U_{j + k e_a} · (j_a + k)! / j_a! · t_a^k / k!,   t = child − parent.
+void SegmentExpansion::l2l(const double* parent, const Vec3& pc, const Vec3& cc, double* child, double* scratch) const {
+  const int nl = local_terms(), n1 = p_ + 1;
+  double* A = scratch;
+  double* B = scratch + 3 * nl;
+  double* pw = scratch + 6 * nl;  // t_a^k / k!, 3 rows of p + 1
+  const Vec3 t = cc - pc;
+  for (int a = 0; a < 3; ++a) {
+    pw[a * n1] = 1;
+    for (int k = 1; k <= p_; ++k) pw[a * n1 + k] = pw[a * n1 + k - 1] * t[a] / k;
+  }
+  const double* src = parent;
+  for (int a = 0; a < 3; ++a) {
+    double* dst = a == 1 ? A : B;  // parent → B → A → B
+    for (int i = 0; i < nl; ++i) {
+      const auto k = static_cast<size_t>(i);
+      int l[3] = {kx_[k], ky_[k], kz_[k]};
+      const int ja = l[a], room = p_ - (l[0] + l[1] + l[2]);
+      double sx = 0, sy = 0, sz = 0;
+      for (int s = 0; s <= room; ++s) {
+        l[a] = ja + s;
+        const int li = term_index(l[0], l[1], l[2]);
+        const double f = pw[a * n1 + s] * factorial_[static_cast<size_t>(ja + s)] / factorial_[static_cast<size_t>(ja)];
+        sx += src[3 * li + 0] * f;
+        sy += src[3 * li + 1] * f;
+        sz += src[3 * li + 2] * f;
+      }
+      dst[3 * i + 0] = sx;
+      dst[3 * i + 1] = sy;
+      dst[3 * i + 2] = sz;
+    }
+    src = dst;
+  }
+  for (int i = 0; i < 3 * nl; ++i) child[i] += B[i];
+}
+
+void SegmentExpansion::l2p(const double* U, const Vec3& z, const double* tx, const double* ty, const double* tz,
+                           double* scratch, double* u, double* v, double* w) const {
+  l2p_lanes(local_terms(), p_, kx_.data(), ky_.data(), kz_.data(), U, z, tx, ty, tz, scratch, u, v, w);
+}
+
+Vec3 SegmentExpansion::local_velocity(const double* U, const Vec3& z, const Vec3& x) const {
+  std::vector<double> scratch(static_cast<size_t>(local_scratch_size()));
+  double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock], u[kTargetBlock] = {}, v[kTargetBlock] = {},
+      w[kTargetBlock] = {};
+  for (int t = 0; t < kTargetBlock; ++t) {
+    tx[t] = x.x();
+    ty[t] = x.y();
+    tz[t] = x.z();
+  }
+  l2p(U, z, tx, ty, tz, scratch.data(), u, v, w);
+  return {u[0], v[0], w[0]};
 }
 
 Vec3 SegmentExpansion::velocity(const double* M, const Vec3& centre, const Vec3& x) const {

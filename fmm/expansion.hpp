@@ -18,10 +18,16 @@
 // derivative multi-index m, |m| ≤ p + 1): u(x) = Σ_m b_m(r) Q_m, so evaluating a cell at a target
 // costs one recurrence step and three multiply-adds per term. M2M (shift of the moments from a child
 // centre to its parent's) is exact: M'_k = Σ_{l≤k} M_l (c_child − c_parent)^{k−l} / (k − l)!.
-// The moments M are the FMM's starting point (M2L/L2L reuse the multi-index tables).
+//
+// FMM (local expansions of the velocity about a target-cell centre z): with R = z − c and
+// D_n = ∂^n f(R) = n! b_n(R), the velocity near z is the polynomial u(z + ρ) = Σ_{|j|≤p} U_j ρ^j,
+//   U_j = (1/j!) Σ_{1≤|m|≤p+1−|j|} D_{m+j}(R) Q_m / m!                     (M2L),
+// the Taylor series of Σ_m b_m(x − c) Q_m truncated at total degree |m| + |j| ≤ p + 1, so that U_0 is
+// exactly the treecode's value at z. L2L re-centres the polynomial exactly (three one-axis binomial
+// shifts, as M2M); L2P evaluates it. M2L runs SIMD over up to kTargetBlock source cells at once.
 //
 // Layouts: moments M: term_count(p) × 3 doubles, [term][component]; curl form Q:
-// term_count(p + 1) × 3, [term][component]; multi-indices in graded order (|k| = 0, 1, 2, …; within
+// term_count(p + 1) × 3, [term][component]; local expansion U: term_count(p) × 3, [term][component]; multi-indices in graded order (|k| = 0, 1, 2, …; within
 // a degree kx descending, then ky descending), index given by term_index().
 #include <vector>
 
@@ -69,6 +75,22 @@ class SegmentExpansion {
   void evaluate(const double* Q, const Vec3& centre, const double* tx, const double* ty, const double* tz,
                 double* scratch, double* u, double* v, double* w) const;
 
+  /// FMM: doubles per local expansion, and of scratch for m2l / l2l / l2p.
+  int local_terms() const { return term_count(p_); }
+  int local_size() const { return 3 * local_terms(); }
+  int local_scratch_size() const { return (4 * derivative_terms() + 1) * kTargetBlock; }
+  /// Adds to U (about z) the local expansion of the `count` ≤ kTargetBlock curl forms Q[i] about
+  /// centres[i] (M2L). Allocation-free; scratch of local_scratch_size().
+  void m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U, double* scratch) const;
+  /// Adds to `child` (about child_centre) the local expansion `parent` (about parent_centre), shifted (L2L).
+  void l2l(const double* parent, const Vec3& parent_centre, const Vec3& child_centre, double* child,
+           double* scratch) const;
+  /// Adds to u, v, w[0..kTargetBlock) the local expansion U about z at the block's targets (L2P).
+  void l2p(const double* U, const Vec3& z, const double* tx, const double* ty, const double* tz, double* scratch,
+           double* u, double* v, double* w) const;
+  /// Convenience for tests (allocates): the velocity at x of local expansion U about z.
+  Vec3 local_velocity(const double* U, const Vec3& z, const Vec3& x) const;
+
   /// Convenience for tests (allocates): the far-field velocity of moments M about centre at x.
   Vec3 velocity(const double* M, const Vec3& centre, const Vec3& x) const;
   /// Convenience for tests (allocates): Taylor coefficients b_k = ∂^k(1/|r|)/k!, |k| ≤ p + 1.
@@ -84,6 +106,10 @@ class SegmentExpansion {
   std::vector<int> down1_[3], down2_[3];  // index of k − e_i, k − 2e_i (sentinel: derivative_terms())
   std::vector<double> ca_, cb_;           // recurrence weights −(2n−1)/n, −(n−1)/n
   std::vector<double> factorial_;         // 0! … (p + 1)!
+  std::vector<double> index_factorial_, inv_index_factorial_;  // k! = kx! ky! kz! per multi-index, 1/k!
+  // M2L pairs grouped by local term j: m2l_begin_[j] … m2l_begin_[j + 1] index m2l_m_ (the curl-form
+  // term m) and m2l_n_ (the derivative term m + j).
+  std::vector<int> m2l_begin_, m2l_m_, m2l_n_;
 };
 
 }  // namespace fastwake

@@ -46,7 +46,16 @@ std::vector<int> sort_by_key(const std::vector<uint64_t>& keys) {
   return order;
 }
 
+Segments point_segments(const Points& p) {
+  Segments s;
+  s.resize(static_cast<size_t>(p.cols()));
+  for (Eigen::Index i = 0; i < p.cols(); ++i) s.set(static_cast<size_t>(i), p.col(i), p.col(i), 0.0, 0.0);
+  return s;
+}
+
 }  // namespace
+
+Octree::Octree(const Points& points, int leaf_size) : Octree(point_segments(points), leaf_size) {}
 
 uint64_t morton_key(const Vec3& p, const Vec3& lo, double side) {
   const double scale = static_cast<double>(1u << kBits) / side;

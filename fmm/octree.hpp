@@ -47,6 +47,10 @@ class Octree {
   Octree() = default;
   /// Builds the tree over `segments`; leaf_size ≥ 1.
   Octree(const Segments& segments, int leaf_size);
+  /// Builds the tree over target points (the FMM's target tree): each point is a zero-length
+  /// segment a = b with Γ = 0 and no core, so cells cover their points and segments().ax/ay/az are
+  /// the points in tree order.
+  Octree(const Points& points, int leaf_size);
 
   const std::vector<OctreeCell>& cells() const { return cells_; }
   const OctreeCell& cell(int i) const { return cells_[static_cast<size_t>(i)]; }

@@ -90,31 +90,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// The physics visitor: far cells through the curl-form multipole, near leaves through the P2P kernel.
-struct VelocityVisitor {
-  const Octree& tree;
-  const SegmentExpansion& expansion;
-  const SegmentKernel& kernel;
-  const double* curl;
-  const int* slot;
-  const double *tx, *ty, *tz;
-  double* scratch;
-  double *u, *v, *w;
-  long far_evaluations = 0, near_pairs = 0;
-
-  void far(int ci) {
-    expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()),
-                       tree.cell(ci).centre, tx, ty, tz, scratch, u, v, w);
-    ++far_evaluations;
-  }
-  void near(int ci) {
-    const OctreeCell& c = tree.cell(ci);
-    p2p_block(kernel, SegmentRange::of(tree.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end)),
-              tx, ty, tz, u, v, w);
-    near_pairs += static_cast<long>(c.size()) * kTargetBlock;
-  }
-};
-
 }  // namespace
 
 void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {

@@ -80,12 +80,13 @@ struct Acceptance {
 /// leaves that are not accepted (a cell's segments are contiguous, so near works on any cell);
 /// every segment is covered exactly once. `stack`
 /// is scratch (reserve stack_capacity(tree) to keep the walk allocation-free).
+/// `root` is the cell to start from (the whole tree by default; the FMM starts at subtrees).
 template <class Visitor>
 void traverse(const Octree& tree, const TargetSphere& s, const Acceptance& mac, std::vector<int>& stack,
-              Visitor& visitor) {
+              Visitor& visitor, int root = 0) {
   if (tree.empty()) return;
   stack.clear();
-  stack.push_back(0);
+  stack.push_back(root);
   while (!stack.empty()) {
     const int ci = stack.back();
     stack.pop_back();
@@ -102,6 +103,32 @@ void traverse(const Octree& tree, const TargetSphere& s, const Acceptance& mac, 
     }
   }
 }
+
+/// The physics visitor of traverse(): far cells through their curl-form multipole (curl + slot[cell]
+/// · curl_size), near cells through the shared P2P kernel, for one block of targets.
+struct VelocityVisitor {
+  const Octree& tree;
+  const SegmentExpansion& expansion;
+  const SegmentKernel& kernel;
+  const double* curl;
+  const int* slot;
+  const double *tx, *ty, *tz;
+  double* scratch;  ///< expansion.evaluate_scratch_size()
+  double *u, *v, *w;
+  long far_evaluations = 0, near_pairs = 0;
+
+  void far(int ci) {
+    expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()),
+                       tree.cell(ci).centre, tx, ty, tz, scratch, u, v, w);
+    ++far_evaluations;
+  }
+  void near(int ci) {
+    const OctreeCell& c = tree.cell(ci);
+    p2p_block(kernel, SegmentRange::of(tree.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end)),
+              tx, ty, tz, u, v, w);
+    near_pairs += static_cast<long>(c.size()) * kTargetBlock;
+  }
+};
 
 /// Largest stack depth of traverse() on this tree.
 inline size_t stack_capacity(const Octree& tree) { return 8 * static_cast<size_t>(tree.levels() + 1) + 8; }

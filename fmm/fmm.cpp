@@ -1,0 +1,327 @@
+#include "fmm/fmm.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include "fmm/p2p.hpp"
+
+namespace fastwake {
+
+FmmParameters fmm_parameters(const TreecodeOptions& o) {
+  if (const std::string why = o.validate(); !why.empty()) throw std::invalid_argument("fmm: " + why);
+  FmmParameters p;
+  p.core_epsilon = o.core_fraction * o.tolerance;
+  // Measured (tests/fmm_test.cpp, bench/README.md): relative L2 error ≈ C·θ^(p+1) with the pair
+  // criterion (r_T + r_S)/R < θ; see fmm/README.md for the table behind these choices.
+  const double tol = o.tolerance;
+  p.theta = o.theta > 0 ? o.theta : (tol >= 1e-7 ? 0.5 : 0.4);
+  const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
+  p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
+  p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
+  p.target_leaf_size = 32;
+  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(0.17 * term_count(p.order + 1));
+  return p;
+}
+
+void build_interaction_lists(const Octree& T, const Octree& S, const FmmParameters& prm, const SegmentKernel& kernel,
+                             InteractionLists& lists) {
+  const double core = core_distance_factor(kernel, prm.core_epsilon);
+  // A source cell this small is not split against a larger target cell: its children would be too
+  // small for multipoles, so the target side is refined instead, down to the per-block walks.
+  const int split_min = prm.split_factor * prm.min_far_size;
+  std::vector<std::pair<int, int>> m2l, near, leaf, stack;
+  if (!T.empty() && !S.empty()) stack.emplace_back(0, 0);
+  while (!stack.empty()) {
+    const auto [t, s] = stack.back();
+    stack.pop_back();
+    const OctreeCell& ct = T.cell(t);
+    const OctreeCell& cs = S.cell(s);
+    const double R = (ct.centre - cs.centre).norm();
+    const double gap = R - ct.radius - cs.radius;  // ≤ the distance from any target of T to any segment of S
+    const bool accepted = ct.radius + cs.radius < prm.theta * R && gap > core * cs.rc_max;
+    if (ct.is_leaf() && (!accepted || ct.size() <= 2 * kTargetBlock)) {
+      leaf.emplace_back(t, s);
+    } else if (accepted) {
+      (cs.size() < prm.min_far_size ? near : m2l).emplace_back(t, s);
+    } else if (cs.is_leaf() || ct.radius > cs.radius || cs.size() < split_min) {
+      for (int k = ct.child_count - 1; k >= 0; --k) stack.emplace_back(ct.first_child + k, s);
+    } else {
+      for (int k = cs.child_count - 1; k >= 0; --k) stack.emplace_back(t, cs.first_child + k);
+    }
+  }
+  // Stable counting sort by target cell: CSR lists in traversal order.
+  const size_t nt = T.cells().size();
+  auto to_csr = [nt](const std::vector<std::pair<int, int>>& pairs, std::vector<int>& begin, std::vector<int>& src) {
+    begin.assign(nt + 1, 0);
+    for (const auto& [t, s] : pairs) ++begin[static_cast<size_t>(t) + 1];
+    for (size_t i = 0; i < nt; ++i) begin[i + 1] += begin[i];
+    src.resize(pairs.size());
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    for (const auto& [t, s] : pairs) src[static_cast<size_t>(fill[static_cast<size_t>(t)]++)] = s;
+  };
+  to_csr(m2l, lists.m2l_begin, lists.m2l_source);
+  to_csr(near, lists.near_begin, lists.near_source);
+  to_csr(leaf, lists.leaf_begin, lists.leaf_source);
+}
+
+FmmEvaluator::FmmEvaluator(SegmentKernel kernel, const TreecodeOptions& options)
+    : kernel_(kernel), params_(fmm_parameters(options)), expansion_(params_.order) {}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Calls f(tx, ty, tz, u, v, w, i0, lanes) for each block of kTargetBlock targets of target cell c
+// (tree order i0 … i0 + lanes − 1; the block padded with the cell's last target), with the block's
+// coordinates loaded and u, v, w zeroed; f accumulates into u, v, w, which are then added to
+// (su, sv, sw) for the block's real targets.
+template <class F>
+void for_target_blocks(const Octree& T, const OctreeCell& c, double* su, double* sv, double* sw, F&& f) {
+  const Segments& pts = T.segments();
+  for (int i0 = c.begin; i0 < c.end; i0 += kTargetBlock) {
+    const int lanes = std::min(kTargetBlock, c.end - i0);
+    alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+    alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
+    for (int t = 0; t < kTargetBlock; ++t) {
+      const auto i = static_cast<size_t>(i0 + std::min(t, lanes - 1));
+      tx[t] = pts.ax[i];
+      ty[t] = pts.ay[i];
+      tz[t] = pts.az[i];
+    }
+    f(tx, ty, tz, u, v, w);
+    for (int t = 0; t < lanes; ++t) {
+      const auto i = static_cast<size_t>(i0 + t);
+      su[i] += u[t];
+      sv[i] += v[t];
+      sw[i] += w[t];
+    }
+  }
+}
+
+}  // namespace
+
+void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
+  stats_ = {};
+  out.setZero(3, targets.cols());
+  if (targets.cols() == 0 || segments.size() == 0) return;
+
+  // Trees and lists.
+  auto t0 = Clock::now();
+  const Octree S(segments, params_.leaf_size);
+  const Octree T(targets, params_.target_leaf_size);
+  stats_.build_s = seconds_since(t0);
+  stats_.source_cells = static_cast<long>(S.cells().size());
+  stats_.target_cells = static_cast<long>(T.cells().size());
+  stats_.levels = std::max(S.levels(), T.levels());
+  t0 = Clock::now();
+  build_interaction_lists(T, S, params_, kernel_, lists_);
+  stats_.lists_s = seconds_since(t0);
+  const auto& scells = S.cells();
+  const auto& tcells = T.cells();
+  const int ns = static_cast<int>(scells.size()), nt = static_cast<int>(tcells.size());
+
+  // Source moments: only cells of at least min_far_size segments are ever far (slot ≥ 0). P2M puts
+  // into each such cell the segments of its children without moments (all its own for a leaf);
+  // M2M then adds the children's moments level by level from the deepest; then the curl form.
+  const auto ms = static_cast<size_t>(expansion_.moment_size()), cs = static_cast<size_t>(expansion_.curl_size());
+  source_slot_.assign(static_cast<size_t>(ns), -1);
+  int slots = 0;
+  for (int c = 0; c < ns; ++c)
+    if (scells[static_cast<size_t>(c)].size() >= std::max(1, params_.min_far_size)) source_slot_[static_cast<size_t>(c)] = slots++;
+  moments_.assign(static_cast<size_t>(slots) * ms, 0.0);
+  curl_.resize(static_cast<size_t>(slots) * cs);
+  auto range = [&S](const OctreeCell& c) {
+    return SegmentRange::of(S.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end));
+  };
+  t0 = Clock::now();
+#pragma omp parallel
+  {
+    std::vector<double> scratch(static_cast<size_t>(expansion_.moment_scratch_size()));
+#pragma omp for schedule(dynamic, 4)
+    for (int c = 0; c < ns; ++c) {
+      const int slot = source_slot_[static_cast<size_t>(c)];
+      if (slot < 0) continue;
+      const OctreeCell& cell = scells[static_cast<size_t>(c)];
+      double* M = moments_.data() + static_cast<size_t>(slot) * ms;
+      if (cell.is_leaf()) {
+        expansion_.p2m(range(cell), cell.centre, M, scratch.data());
+        continue;
+      }
+      for (int k = 0; k < cell.child_count; ++k) {
+        const OctreeCell& child = scells[static_cast<size_t>(cell.first_child + k)];
+        if (source_slot_[static_cast<size_t>(cell.first_child + k)] < 0)
+          expansion_.p2m(range(child), cell.centre, M, scratch.data());
+      }
+    }
+  }
+  stats_.p2m_s = seconds_since(t0);
+  t0 = Clock::now();
+  for (int l = S.levels() - 1; l >= 0; --l) {
+    const int begin = S.level_begin(l), end = S.level_begin(l + 1);
+#pragma omp parallel
+    {
+      std::vector<double> scratch(static_cast<size_t>(expansion_.moment_scratch_size()));
+#pragma omp for schedule(dynamic, 4)
+      for (int c = begin; c < end; ++c) {
+        const int slot = source_slot_[static_cast<size_t>(c)];
+        if (slot < 0) continue;
+        const OctreeCell& cell = scells[static_cast<size_t>(c)];
+        double* M = moments_.data() + static_cast<size_t>(slot) * ms;
+        for (int k = 0; k < cell.child_count; ++k) {
+          const int ch = cell.first_child + k;
+          const int cslot = source_slot_[static_cast<size_t>(ch)];
+          if (cslot >= 0)
+            expansion_.m2m(moments_.data() + static_cast<size_t>(cslot) * ms, scells[static_cast<size_t>(ch)].centre,
+                           cell.centre, M, scratch.data());
+        }
+        expansion_.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs);
+      }
+    }
+  }
+  stats_.m2m_s = seconds_since(t0);
+  auto curl_of = [&](int c) { return curl_.data() + static_cast<size_t>(source_slot_[static_cast<size_t>(c)]) * cs; };
+
+  // Local expansions: a target cell has one when it or an ancestor receives an M2L.
+  const auto ls = static_cast<size_t>(expansion_.local_size());
+  local_slot_.assign(static_cast<size_t>(nt), -1);
+  int locals = 0;
+  for (int t = 0; t < nt; ++t) {
+    const OctreeCell& c = tcells[static_cast<size_t>(t)];
+    const bool own = lists_.m2l_begin[static_cast<size_t>(t) + 1] > lists_.m2l_begin[static_cast<size_t>(t)];
+    if (own || (c.parent >= 0 && local_slot_[static_cast<size_t>(c.parent)] >= 0)) local_slot_[static_cast<size_t>(t)] = locals++;
+  }
+  local_.assign(static_cast<size_t>(locals) * ls, 0.0);
+  auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
+
+  // M2L, up to kTargetBlock sources at a time.
+  t0 = Clock::now();
+  long m2l_count = 0;
+#pragma omp parallel reduction(+ : m2l_count)
+  {
+    std::vector<double> scratch(static_cast<size_t>(expansion_.local_scratch_size()));
+    const double* Q[kTargetBlock];
+    Vec3 centres[kTargetBlock];
+#pragma omp for schedule(dynamic, 2)
+    for (int t = 0; t < nt; ++t) {
+      const int b = lists_.m2l_begin[static_cast<size_t>(t)], e = lists_.m2l_begin[static_cast<size_t>(t) + 1];
+      for (int k0 = b; k0 < e; k0 += kTargetBlock) {
+        const int count = std::min(kTargetBlock, e - k0);
+        for (int i = 0; i < count; ++i) {
+          const int s = lists_.m2l_source[static_cast<size_t>(k0 + i)];
+          Q[i] = curl_of(s);
+          centres[i] = scells[static_cast<size_t>(s)].centre;
+        }
+        expansion_.m2l(count, Q, centres, tcells[static_cast<size_t>(t)].centre, local_of(t), scratch.data());
+      }
+      m2l_count += e - b;
+    }
+  }
+  stats_.m2l = m2l_count;
+  stats_.m2l_s = seconds_since(t0);
+
+  // L2L, level by level from the root's children.
+  t0 = Clock::now();
+  for (int l = 1; l < T.levels(); ++l) {
+    const int begin = T.level_begin(l), end = T.level_begin(l + 1);
+#pragma omp parallel
+    {
+      std::vector<double> scratch(static_cast<size_t>(expansion_.local_scratch_size()));
+#pragma omp for schedule(static)
+      for (int t = begin; t < end; ++t) {
+        const OctreeCell& c = tcells[static_cast<size_t>(t)];
+        if (local_slot_[static_cast<size_t>(t)] < 0 || local_slot_[static_cast<size_t>(c.parent)] < 0) continue;
+        expansion_.l2l(local_of(c.parent), tcells[static_cast<size_t>(c.parent)].centre, c.centre, local_of(t),
+                       scratch.data());
+      }
+    }
+  }
+  stats_.l2l_s = seconds_since(t0);
+
+  // Target leaves: L2P, then the M2P and near lists of the leaf and of its ancestors.
+  std::vector<int> leaves;
+  for (int t = 0; t < nt; ++t)
+    if (tcells[static_cast<size_t>(t)].is_leaf()) leaves.push_back(t);
+  const long nleaves = static_cast<long>(leaves.size());
+  const auto m = static_cast<size_t>(targets.cols());
+  su_.assign(m, 0.0);
+  sv_.assign(m, 0.0);
+  sw_.assign(m, 0.0);
+  double *su = su_.data(), *sv = sv_.data(), *sw = sw_.data();
+
+  t0 = Clock::now();
+#pragma omp parallel
+  {
+    std::vector<double> scratch(static_cast<size_t>(expansion_.local_scratch_size()));
+#pragma omp for schedule(dynamic, 4)
+    for (long li = 0; li < nleaves; ++li) {
+      const int t = leaves[static_cast<size_t>(li)];
+      if (local_slot_[static_cast<size_t>(t)] < 0) continue;
+      const OctreeCell& c = tcells[static_cast<size_t>(t)];
+      const double* U = local_of(t);
+      for_target_blocks(T, c, su, sv, sw, [&](const double* tx, const double* ty, const double* tz, double* u, double* v,
+                                              double* w) {
+        expansion_.l2p(U, c.centre, tx, ty, tz, scratch.data(), u, v, w);
+      });
+    }
+  }
+  stats_.l2p_s = seconds_since(t0);
+
+  // Near lists of the leaf and its ancestors (P2P), then the leaf's treecode walks, per target block.
+  t0 = Clock::now();
+  const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size};
+  long m2p_count = 0, near_pairs = 0;
+#pragma omp parallel reduction(+ : m2p_count, near_pairs)
+  {
+    std::vector<double> scratch(static_cast<size_t>(expansion_.evaluate_scratch_size()));
+    std::vector<int> stack;
+    stack.reserve(stack_capacity(S));
+#pragma omp for schedule(dynamic, 4)
+    for (long li = 0; li < nleaves; ++li) {
+      const int leaf = leaves[static_cast<size_t>(li)];
+      for_target_blocks(T, tcells[static_cast<size_t>(leaf)], su, sv, sw,
+                        [&](const double* tx, const double* ty, const double* tz, double* u, double* v, double* w) {
+                          for (int a = leaf; a >= 0; a = tcells[static_cast<size_t>(a)].parent)
+                            for (int k = lists_.near_begin[static_cast<size_t>(a)];
+                                 k < lists_.near_begin[static_cast<size_t>(a) + 1]; ++k) {
+                              const OctreeCell& src = scells[static_cast<size_t>(lists_.near_source[static_cast<size_t>(k)])];
+                              p2p_block(kernel_, range(src), tx, ty, tz, u, v, w);
+                              near_pairs += static_cast<long>(src.size()) * kTargetBlock;
+                            }
+                          Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+                          for (int i = 0; i < kTargetBlock; ++i) {
+                            const Vec3 x(tx[i], ty[i], tz[i]);
+                            lo = lo.cwiseMin(x);
+                            hi = hi.cwiseMax(x);
+                          }
+                          TargetSphere sphere{0.5 * (lo + hi), 0.0};
+                          for (int i = 0; i < kTargetBlock; ++i)
+                            sphere.radius = std::max(sphere.radius, (Vec3(tx[i], ty[i], tz[i]) - sphere.centre).norm());
+                          VelocityVisitor vis{S, expansion_, kernel_, curl_.data(), source_slot_.data(), tx, ty, tz,
+                                              scratch.data(), u, v, w};
+                          for (int k = lists_.leaf_begin[static_cast<size_t>(leaf)];
+                               k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
+                            traverse(S, sphere, mac, stack, vis, lists_.leaf_source[static_cast<size_t>(k)]);
+                          m2p_count += vis.far_evaluations;
+                          near_pairs += vis.near_pairs;
+                          return true;
+                        });
+    }
+  }
+  stats_.m2p = m2p_count;
+  stats_.near_pairs = near_pairs;
+  stats_.near_s = seconds_since(t0);
+
+  const auto& order = T.order();
+  for (size_t i = 0; i < m; ++i) {
+    const auto j = static_cast<Eigen::Index>(order[i]);
+    out(0, j) = su[i];
+    out(1, j) = sv[i];
+    out(2, j) = sw[i];
+  }
+}
+
+}  // namespace fastwake

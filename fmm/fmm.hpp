@@ -1,0 +1,100 @@
+#pragma once
+// Fast multipole method for the velocity of straight vortex segments (DESIGN.md, issue 4).
+//
+// Two octrees: sources over the segment midpoints (cells cover their segments, fmm/octree.hpp) and
+// targets over the target points. Source cells carry the multipole moments of the treecode
+// (fmm/expansion.hpp: P2M at the leaves, M2M upwards, folded into the curl form); target cells
+// carry local expansions of the velocity (M2L, then L2L downwards, L2P at the leaves).
+//
+// Dual-tree traversal from (root, root). A pair (target cell T, source cell S) with centre distance
+// R is accepted for the far field when
+//   r_T + r_S < θ R   and   R − r_T − r_S > core_factor · rc_max(S),
+// the second the treecode's core rule (fmm/treecode.hpp): R − r_T − r_S bounds the distance from any
+// target of T to any segment of S. Then:
+//   T a leaf of at most two target blocks → leaf list (below);
+//   S smaller than min_far_size segments → near list (P2P for every target of T; no multipole);
+//   otherwise                             → M2L.
+// A pair that is not accepted goes to the leaf list when T is a leaf, and otherwise splits the cell
+// with the larger radius (a source leaf never splits).
+// Leaf list (T leaf, S): each block of kTargetBlock targets of T runs the treecode walk of S's
+// subtree (fmm/treecode.hpp traverse(): M2P for cells accepted by the block's own small sphere, P2P
+// for the rest), so the near field at the finest level is the treecode's, not the coarser one a
+// 32-target leaf sphere would give (measured: 2.5× fewer near pairs on the rotor wake).
+// Every (target, segment) pair is covered exactly once.
+//
+// Determinism: the traversal is serial and each target cell's interaction lists keep its order;
+// every phase runs OpenMP-parallel over cells that own their outputs, and every target sums its
+// contributions in the same order for any thread count. Hot loops allocate nothing.
+#include <string>
+#include <vector>
+
+#include "fmm/evaluator.hpp"
+#include "fmm/expansion.hpp"
+#include "fmm/octree.hpp"
+#include "fmm/treecode.hpp"
+
+namespace fastwake {
+
+/// The resolved FMM settings (TreecodeOptions carries the user's accuracy options for both fast
+/// evaluators: tolerance, order, theta, leaf_size, core_fraction, min_far_size).
+struct FmmParameters {
+  int order = 0;
+  double theta = 0;
+  int leaf_size = 0;         ///< most segments per source leaf
+  int target_leaf_size = 0;  ///< most targets per target leaf
+  double core_epsilon = 0;
+  int min_far_size = 0;      ///< smallest source cell taken as a multipole
+  int split_factor = 16;     ///< source cells below split_factor · min_far_size segments are not split
+};
+
+/// Fills in order/θ/leaf sizes from the tolerance (measured: tests/fmm_test.cpp, bench/README.md)
+/// unless overridden. Throws std::invalid_argument when options.validate() fails.
+FmmParameters fmm_parameters(const TreecodeOptions& options);
+
+/// The interaction lists of one dual-tree traversal: pairs (target cell, source cell) grouped by
+/// target cell in CSR form (list of target cell t: begin[t] … begin[t + 1]), in traversal order.
+struct InteractionLists {
+  std::vector<int> m2l_begin, m2l_source;
+  std::vector<int> near_begin, near_source;
+  std::vector<int> leaf_begin, leaf_source;  ///< target leaves only: roots of the per-block treecode walks
+};
+
+/// What the last induced_velocity call did (phase wall times and counts).
+struct FmmStats {
+  /// near_s: the near lists and the leaf lists' walks (their P2P and M2P together).
+  double build_s = 0, lists_s = 0, p2m_s = 0, m2m_s = 0, m2l_s = 0, l2l_s = 0, l2p_s = 0, near_s = 0;
+  long source_cells = 0, target_cells = 0, levels = 0;
+  long m2l = 0;         ///< M2L operations (source cell → target cell)
+  long m2p = 0;         ///< (source cell, target block) multipole evaluations in the leaf walks
+  long near_pairs = 0;  ///< (segment, target lane) exact evaluations, padding included
+  double total_s() const { return build_s + lists_s + p2m_s + m2m_s + m2l_s + l2l_s + l2p_s + near_s; }
+};
+
+/// The traversal on its own (for tests and the evaluator): fills `lists` for the trees.
+void build_interaction_lists(const Octree& targets, const Octree& sources, const FmmParameters& params,
+                             const SegmentKernel& kernel, InteractionLists& lists);
+
+class FmmEvaluator final : public VelocityEvaluator {
+ public:
+  /// kernel: used for the near field; the far field is the singular law (as in the treecode).
+  explicit FmmEvaluator(SegmentKernel kernel = {}, const TreecodeOptions& options = {});
+  std::string_view name() const override { return "fmm"; }
+  void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
+
+  const SegmentKernel& kernel() const { return kernel_; }
+  const FmmParameters& parameters() const { return params_; }
+  const FmmStats& last_stats() const { return stats_; }
+
+ private:
+  SegmentKernel kernel_;
+  FmmParameters params_;
+  SegmentExpansion expansion_;
+  FmmStats stats_;
+  // Reused between calls.
+  InteractionLists lists_;
+  std::vector<int> source_slot_, local_slot_;
+  std::vector<double> moments_, curl_, local_;
+  std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
+};
+
+}  // namespace fastwake

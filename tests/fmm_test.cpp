@@ -1,0 +1,295 @@
+// Tests of the FMM (fmm/expansion M2L/L2L/L2P, fmm/fmm), climbing the layers: the operator chain
+// P2M → M2M → M2L → L2L → L2P for one segment against the singular kernel, L2L exactness, the
+// SIMD-batched M2L against single ones, the dual-tree traversal with a pair count (no physics), then
+// the evaluator against DirectEvaluator on random clouds, helical wakes and coaxial rings at
+// tolerances 1e-3, 1e-6, 1e-9, cores and end points, and thread-count independence. Fixed seeds.
+#include "fmm/fmm.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fast_evaluator_problems.hpp"
+
+namespace fastwake {
+namespace {
+
+using namespace fastwake::testing;
+
+Points fmm(const SegmentKernel& k, const Problem& p, const TreecodeOptions& o, FmmStats* stats = nullptr) {
+  FmmEvaluator ev(k, o);
+  Points out;
+  ev.induced_velocity(p.segments, p.targets, out);
+  if (stats) *stats = ev.last_stats();
+  return out;
+}
+
+// The whole chain for one segment: moments about a leaf centre, shifted to its parent, translated
+// to a target cell's parent centre, shifted to the target cell's centre, evaluated at targets
+// around it. Against the singular kernel; the error must fall geometrically with the order (the
+// separation ratio here is (r_T + r_S)/R ≈ 0.33, so ~0.33^(p+1)).
+TEST(FmmOperators, ChainP2MToL2PFallsGeometricallyWithOrder) {
+  const Vec3 a(0.1, -0.2, 0.05), b(0.35, 0.1, -0.1);
+  const Vec3 leaf = a + 0.3 * (b - a) + Vec3(0.02, 0.01, -0.03), parent = leaf + Vec3(0.05, -0.04, 0.06);
+  const Vec3 tparent(2.1, 1.2, -0.8), tcell = tparent + Vec3(-0.06, 0.05, 0.04);
+  const double gamma = 1.3;
+  Segments s;
+  s.resize(1);
+  s.set(0, a, b, gamma, 0.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> off(-0.2, 0.2);
+  std::vector<Vec3> xs;
+  for (int i = 0; i < 40; ++i) xs.push_back(tcell + Vec3(off(rng), off(rng), off(rng)));
+  const SegmentKernel singular{CoreModel::Singular, 2};
+  std::vector<double> err;
+  for (int p : {3, 6, 9, 12}) {
+    const SegmentExpansion e(p);
+    std::vector<double> M(size_t(e.moment_size()), 0.0), Mp = M, Q(size_t(e.curl_size()));
+    std::vector<double> U(size_t(e.local_size()), 0.0), Uc = U;
+    std::vector<double> ms(size_t(e.moment_scratch_size())), ls(size_t(e.local_scratch_size()));
+    e.p2m(SegmentRange::of(s, 0, 1), leaf, M.data(), ms.data());
+    e.m2m(M.data(), leaf, parent, Mp.data(), ms.data());
+    e.curl_form(Mp.data(), Q.data());
+    const double* qs[1] = {Q.data()};
+    e.m2l(1, qs, &parent, tparent, U.data(), ls.data());
+    e.l2l(U.data(), tparent, tcell, Uc.data(), ls.data());
+    double worst = 0;
+    for (const Vec3& x : xs) {
+      const Vec3 ref = singular.velocity(x, a, b, gamma, 0.0);
+      worst = std::max(worst, (e.local_velocity(Uc.data(), tcell, x) - ref).norm() / ref.norm());
+    }
+    err.push_back(worst);
+  }
+  std::printf("chain: p=3,6,9,12 -> %.3e %.3e %.3e %.3e\n", err[0], err[1], err[2], err[3]);
+  for (size_t i = 1; i < err.size(); ++i)
+    EXPECT_LT(err[i], 0.05 * err[i - 1]) << "step " << i << ": " << err[i - 1] << " → " << err[i];
+  EXPECT_LT(err.back(), 1e-7);
+}
+
+// U_0 of an M2L is the multipole's value at the target centre (the treecode's evaluation), and a
+// batch of kTargetBlock sources in one M2L equals the sum of single M2Ls to rounding.
+TEST(FmmOperators, BatchedM2LEqualsSingleOnesAndItsConstantTermIsTheMultipole) {
+  const Problem p = random_cloud(80, 1, 13);
+  const SegmentExpansion e(8);
+  std::vector<std::vector<double>> Qs;
+  std::vector<Vec3> centres;
+  std::vector<double> ms(size_t(e.moment_scratch_size())), ls(size_t(e.local_scratch_size()));
+  for (int i = 0; i < kTargetBlock; ++i) {
+    const Vec3 c(0.1 * i, 0.05 * i, -0.02 * i);
+    std::vector<double> M(size_t(e.moment_size()), 0.0), Q(size_t(e.curl_size()));
+    e.p2m(SegmentRange::of(p.segments, size_t(10 * i), size_t(10 * i + 10)), c, M.data(), ms.data());
+    e.curl_form(M.data(), Q.data());
+    Qs.push_back(Q);
+    centres.push_back(c);
+  }
+  const Vec3 z(4.0, -3.0, 2.5);
+  std::vector<double> batched(size_t(e.local_size()), 0.0), singles = batched;
+  const double* qp[kTargetBlock];
+  for (int i = 0; i < kTargetBlock; ++i) qp[i] = Qs[size_t(i)].data();
+  e.m2l(kTargetBlock, qp, centres.data(), z, batched.data(), ls.data());
+  Vec3 multipole = Vec3::Zero();
+  for (int i = 0; i < kTargetBlock; ++i) {
+    std::vector<double> one(size_t(e.local_size()), 0.0), M(size_t(e.moment_size()), 0.0);
+    e.m2l(1, &qp[i], &centres[size_t(i)], z, one.data(), ls.data());
+    for (size_t k = 0; k < one.size(); ++k) singles[k] += one[k];
+    e.p2m(SegmentRange::of(p.segments, size_t(10 * i), size_t(10 * i + 10)), centres[size_t(i)], M.data(), ms.data());
+    multipole += e.velocity(M.data(), centres[size_t(i)], z);
+  }
+  double scale = 0, diff = 0;
+  for (size_t k = 0; k < singles.size(); ++k) {
+    scale = std::max(scale, std::abs(singles[k]));
+    diff = std::max(diff, std::abs(batched[k] - singles[k]));
+  }
+  EXPECT_LE(diff, 1e-13 * scale);
+  EXPECT_LE((Vec3(batched[0], batched[1], batched[2]) - multipole).norm(), 1e-13 * multipole.norm());
+}
+
+// Re-centring is exact: the shifted polynomial has the same values everywhere.
+TEST(FmmOperators, L2LIsExact) {
+  const SegmentExpansion e(7);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> coef(-1.0, 1.0);
+  std::vector<double> U(size_t(e.local_size())), V(size_t(e.local_size()), 0.0), ls(size_t(e.local_scratch_size()));
+  for (double& c : U) c = coef(rng);
+  const Vec3 z(0.3, -0.1, 0.2), zc(0.25, -0.02, 0.31);
+  e.l2l(U.data(), z, zc, V.data(), ls.data());
+  for (int i = 0; i < 10; ++i) {
+    const Vec3 x = zc + 0.1 * Vec3(coef(rng), coef(rng), coef(rng));
+    const Vec3 ref = e.local_velocity(U.data(), z, x);
+    EXPECT_LE((e.local_velocity(V.data(), zc, x) - ref).norm(), 1e-13 * ref.norm());
+  }
+}
+
+// ---- traversal ---------------------------------------------------------------------------------
+
+// Every (target, segment) pair is covered exactly once by the lists: M2L of a cell and its
+// ancestors, near lists, and the per-block walks of the leaf lists.
+TEST(FmmTraversal, EveryTargetSeesEverySourceExactlyOnce) {
+  for (const auto& [label, p] : {std::pair<const char*, Problem>{"random", random_cloud(2000, 700, 17)},
+                                 std::pair<const char*, Problem>{"helices", rotor_helices(200, 5)}}) {
+    const Octree S(p.segments, 12), T(p.targets, 16);
+    TreecodeOptions o;
+    o.tolerance = 1e-3;
+    FmmParameters prm = fmm_parameters(o);
+    prm.min_far_size = 4;
+    prm.split_factor = 2;
+    InteractionLists lists;
+    build_interaction_lists(T, S, prm, SegmentKernel{}, lists);
+    const size_t nseg = p.segments.size(), ntar = size_t(p.targets.cols());
+    std::vector<int> counts(ntar * nseg, 0);
+    auto cover = [&](int t, const OctreeCell& src) {
+      const OctreeCell& tc = T.cell(t);
+      for (int i = tc.begin; i < tc.end; ++i)
+        for (int j = src.begin; j < src.end; ++j)
+          ++counts[size_t(T.order()[size_t(i)]) * nseg + size_t(S.order()[size_t(j)])];
+    };
+    long m2l = 0, leaf = 0;
+    for (int t = 0; t < int(T.cells().size()); ++t) {
+      for (int k = lists.m2l_begin[size_t(t)]; k < lists.m2l_begin[size_t(t) + 1]; ++k, ++m2l)
+        cover(t, S.cell(lists.m2l_source[size_t(k)]));
+      for (int k = lists.near_begin[size_t(t)]; k < lists.near_begin[size_t(t) + 1]; ++k)
+        cover(t, S.cell(lists.near_source[size_t(k)]));
+      for (int k = lists.leaf_begin[size_t(t)]; k < lists.leaf_begin[size_t(t) + 1]; ++k, ++leaf) {
+        EXPECT_TRUE(T.cell(t).is_leaf());
+        cover(t, S.cell(lists.leaf_source[size_t(k)]));  // the walk covers the subtree once (Traversal test)
+      }
+    }
+    long wrong = 0;
+    for (int c : counts) wrong += c != 1;
+    EXPECT_EQ(wrong, 0) << label << ": (target, source) pairs not seen exactly once";
+    EXPECT_GT(m2l, 0) << label;
+    EXPECT_GT(leaf, 0) << label;
+  }
+}
+
+// ---- full evaluator vs direct ------------------------------------------------------------------
+
+void check_against_direct(const char* label, const Problem& p, const SegmentKernel& k) {
+  const Points ref = direct(k, p);
+  std::vector<double> err;
+  for (int order : {2, 4, 6, 8}) {
+    TreecodeOptions o;
+    o.order = order;
+    o.theta = 0.5;
+    o.min_far_size = 0;
+    FmmStats st;
+    err.push_back(rel_l2(fmm(k, p, o, &st), ref));
+    EXPECT_GT(st.m2l, 0) << label << ": no M2L used";
+  }
+  std::printf("%s: p=2,4,6,8 -> %.3e %.3e %.3e %.3e\n", label, err[0], err[1], err[2], err[3]);
+  for (size_t i = 1; i < err.size(); ++i)
+    EXPECT_LT(err[i], 0.5 * err[i - 1]) << label << " p=" << 2 * i << " → " << 2 * i + 2 << ": " << err[i - 1]
+                                        << " → " << err[i];
+  for (double tol : {1e-3, 1e-6, 1e-9})
+    for (int forced : {0, 1}) {
+      TreecodeOptions o;
+      o.tolerance = tol;
+      if (forced) o.min_far_size = 0;
+      FmmStats st;
+      const double e = rel_l2(fmm(k, p, o, &st), ref);
+      EXPECT_LT(e, tol) << label << ": tolerance " << tol << (forced ? " (all accepted cells as multipoles)" : "")
+                        << " gave relative L2 error " << e;
+      std::printf("%s: tolerance %.0e%s -> relative L2 error %.3e (%ld M2L, %ld M2P)\n", label, tol,
+                  forced ? " forced" : "", e, st.m2l, st.m2p);
+    }
+}
+
+TEST(FmmEvaluator, RandomCloudMatchesDirect) { check_against_direct("random", random_cloud(4000, 2000, 21), SegmentKernel{}); }
+
+TEST(FmmEvaluator, RotorHelicesMatchDirect) { check_against_direct("helices", rotor_helices(400, 22), SegmentKernel{}); }
+
+TEST(FmmEvaluator, CoaxialRingsMatchDirect) { check_against_direct("rings", coaxial_rings(12, 300), SegmentKernel{}); }
+
+// Without a core the far field carries most of the work: the (p, θ) rule alone must meet every
+// tolerance.
+TEST(FmmEvaluator, SingularLawMeetsTolerancesThroughMultipoles) {
+  const SegmentKernel singular{CoreModel::Singular, 2};
+  const Problem problems[] = {random_cloud(3000, 1500, 61), coaxial_rings(10, 300), rotor_helices(300, 62)};
+  for (const Problem& p : problems) {
+    const Points ref = direct(singular, p);
+    for (double tol : {1e-3, 1e-6, 1e-9}) {
+      TreecodeOptions o;
+      o.tolerance = tol;
+      o.min_far_size = 0;
+      FmmStats st;
+      const double e = rel_l2(fmm(singular, p, o, &st), ref);
+      EXPECT_GT(st.m2l, 0);
+      EXPECT_LT(e, tol) << p.segments.size() << " segments: tolerance " << tol << " gave " << e;
+      std::printf("singular, %zu segments: tolerance %.0e -> %.3e (%ld M2L)\n", p.segments.size(), tol, e, st.m2l);
+    }
+  }
+}
+
+// With nothing accepted the FMM is the P2P kernel: equal to direct to rounding at every target,
+// inside cores and on end points, for every core model.
+TEST(FmmEvaluator, NearFieldIsTheDirectKernel) {
+  Problem p = random_cloud(500, 300, 31);
+  for (int t = 20; t < 40; ++t) {
+    const size_t j = size_t(t);
+    const Vec3 a(p.segments.ax[j], p.segments.ay[j], p.segments.az[j]), b(p.segments.bx[j], p.segments.by[j], p.segments.bz[j]);
+    p.targets.col(t) = 0.5 * (a + b) + (p.segments.rc[j] / 3) * (b - a).unitOrthogonal();
+  }
+  for (CoreModel m : {CoreModel::Singular, CoreModel::Vatistas, CoreModel::Rankine, CoreModel::CutOff}) {
+    const SegmentKernel k{m, 2};
+    TreecodeOptions o;
+    o.theta = 1e-6;
+    FmmStats st;
+    const Points f = fmm(k, p, o, &st), ref = direct(k, p);
+    EXPECT_EQ(st.m2l + st.m2p, 0);
+    for (Eigen::Index t = 0; t < p.targets.cols(); ++t)
+      EXPECT_LE((f.col(t) - ref.col(t)).norm(), 1e-13 * ref.col(t).norm() + 1e-300) << to_string(m) << " target " << t;
+  }
+}
+
+TEST(FmmEvaluator, TargetsInCoresAndOnEndPointsAgreeWithDirect) {
+  const Problem p = rotor_helices(400, 41);
+  const SegmentKernel k;
+  const Points f = fmm(k, p, TreecodeOptions{}), ref = direct(k, p);
+  const double scale = ref.norm() / std::sqrt(double(ref.cols()));
+  double worst = 0;
+  for (Eigen::Index t = 0; t < p.targets.cols(); ++t) {
+    ASSERT_TRUE(f.col(t).allFinite()) << t;
+    worst = std::max(worst, (f.col(t) - ref.col(t)).norm() / scale);
+  }
+  EXPECT_LT(worst, 1e-6) << "largest error relative to the RMS velocity";
+}
+
+TEST(FmmEvaluator, BitIdenticalForOneAndTwoThreads) {
+  ThreadCountGuard guard;
+  const Problem p = random_cloud(3000, 1001, 51);
+  TreecodeOptions o;
+  o.min_far_size = 0;
+  FmmEvaluator ev{SegmentKernel{}, o};
+  Points one, two;
+  omp_set_num_threads(1);
+  ev.induced_velocity(p.segments, p.targets, one);
+  omp_set_num_threads(2);
+  ev.induced_velocity(p.segments, p.targets, two);
+  long differing = 0;
+  for (Eigen::Index t = 0; t < one.cols(); ++t)
+    for (int c = 0; c < 3; ++c) differing += one(c, t) != two(c, t);  // exact on purpose
+  EXPECT_EQ(differing, 0);
+  EXPECT_GT(ev.last_stats().m2l, 0);
+}
+
+TEST(FmmEvaluator, EmptyInputsAndFactory) {
+  FmmEvaluator ev;
+  const Problem p = random_cloud(10, 17, 3);
+  Points out = Points::Constant(3, 4, 7.0);
+  ev.induced_velocity(Segments{}, p.targets, out);
+  ASSERT_EQ(out.cols(), 17);
+  EXPECT_TRUE((out.array() == 0.0).all());
+  ev.induced_velocity(p.segments, Points(3, 0), out);
+  EXPECT_EQ(out.cols(), 0);
+  const auto f = make_evaluator(EvaluatorKind::Fmm, SegmentKernel{});
+  EXPECT_EQ(f->name(), "fmm");
+  EXPECT_LT(fmm_parameters(TreecodeOptions{1e-3}).order, fmm_parameters(TreecodeOptions{1e-9}).order);
+}
+
+}  // namespace
+}  // namespace fastwake
