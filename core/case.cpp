@@ -567,10 +567,7 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
   if (const toml::table* t = top.table("solver")) {
     Reader r(*t, "solver", ctx, line_of(*t));
     c.lattice = *lattice_placement_from_string(r.choice("lattice", "quarter-chord", {"quarter-chord", "mesh"}));
-    c.evaluator = r.choice("evaluator", "direct", {"direct", "treecode", "auto", "fmm"});
-    if (c.evaluator == "fmm")
-      r.fail(t->get("evaluator"), "evaluator",
-             "the \"fmm\" evaluator is not available in this version; use \"treecode\" or \"direct\"");
+    c.evaluator = r.choice("evaluator", "auto", {"direct", "treecode", "fmm", "auto"});
     if (const toml::table* ft = r.table("fmm")) {
       Reader f(*ft, "solver.fmm", ctx, line_of(*ft));
       c.fmm_tolerance = f.number("tolerance", 1e-6, [](double v) { return v >= 1e-14 && v <= 0.1; },

@@ -62,7 +62,7 @@ struct CaseSpec {
   Vec3 ref_point = Vec3::Zero();
 
   LatticePlacement lattice = LatticePlacement::QuarterChord;
-  std::string evaluator = "direct";      ///< solver.evaluator: "direct" or "treecode"
+  std::string evaluator = "auto";        ///< solver.evaluator: "direct", "treecode", "fmm" or "auto"
   double fmm_tolerance = 1e-6;           ///< solver.fmm.tolerance (relative L2 vs direct)
   std::optional<int> fmm_order;          ///< solver.fmm.order (default: from the tolerance)
   std::optional<double> fmm_theta;       ///< solver.fmm.theta

@@ -1,7 +1,8 @@
 #pragma once
 // The velocity-evaluator interface (DESIGN.md): velocities induced by a set of straight vortex
-// segments at a set of target points. Implementations: direct summation (the reference) and the
-// treecode (fmm/treecode.hpp); the FMM comes behind the same call.
+// segments at a set of target points. Implementations: direct summation (the reference), the
+// treecode (fmm/treecode.hpp) and the FMM (fmm/fmm.hpp), and "auto", which picks direct summation
+// or the FMM per evaluation.
 #include <memory>
 #include <optional>
 #include <string>
@@ -41,13 +42,12 @@ class DirectEvaluator final : public VelocityEvaluator {
 struct TreecodeOptions;  // fmm/treecode.hpp
 
 /// "auto": direct summation below this many interactions (segments × targets) per evaluation,
-/// the treecode above. Measured break-even on the rotor-wake sweep at tolerance 1e-6
-/// (bench/README.md): ≈ 1e4 segments × 5e3 targets.
-inline constexpr double kAutoBreakEvenInteractions = 5e7;
+/// the FMM above. Measured break-even on the rotor-wake sweep at tolerance 1e-6
+/// (bench/README.md): ≈ 1.5e4 segments × 7.5e3 targets.
+inline constexpr double kAutoBreakEvenInteractions = 1e8;
 
-/// The evaluator of `kind` with the shared kernel; `tree` holds the treecode's accuracy options
-/// (nullptr: defaults, relative tolerance 1e-6). Throws std::invalid_argument for evaluators that
-/// are not built yet (the FMM).
+/// The evaluator of `kind` with the shared kernel; `tree` holds the fast evaluators' accuracy
+/// options (nullptr: defaults, relative tolerance 1e-6).
 std::unique_ptr<VelocityEvaluator> make_evaluator(EvaluatorKind kind, const SegmentKernel& kernel,
                                                   const TreecodeOptions* tree = nullptr);
 

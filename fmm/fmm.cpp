@@ -17,7 +17,7 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   // Measured (tests/fmm_test.cpp, bench/README.md): relative L2 error ≈ C·θ^(p+1) with the pair
   // criterion (r_T + r_S)/R < θ; see fmm/README.md for the table behind these choices.
   const double tol = o.tolerance;
-  p.theta = o.theta > 0 ? o.theta : (tol >= 1e-7 ? 0.5 : 0.4);
+  p.theta = o.theta > 0 ? o.theta : (tol >= 1e-4 ? 0.5 : (tol >= 1e-7 ? 0.45 : 0.4));
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;

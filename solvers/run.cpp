@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/writers.hpp"
+#include "fmm/fmm.hpp"
 #include "solvers/steady.hpp"
 #include "solvers/unsteady.hpp"
 
@@ -706,10 +707,15 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   j["timing"] = timing;
   j["bound_panels"] = report.bound_panels;
   j["wake_nodes"] = report.wake_nodes;
-  if (c.evaluator == "treecode" || c.evaluator == "auto") {
+  if (c.evaluator == "treecode") {
     const TreecodeParameters tp = treecode_parameters(tree_options(c));
     extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", tp.order}, {"theta", tp.theta},
                        {"leaf_size", tp.leaf_size}, {"core_epsilon", tp.core_epsilon}};
+  } else if (c.evaluator == "fmm" || c.evaluator == "auto") {
+    const FmmParameters fp = fmm_parameters(tree_options(c));
+    extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", fp.order}, {"theta", fp.theta},
+                       {"leaf_size", fp.leaf_size}, {"core_epsilon", fp.core_epsilon}};
+    if (c.evaluator == "auto") extra_evaluator["auto_break_even_interactions"] = kAutoBreakEvenInteractions;
   }
   j["evaluator"] = {{"name", c.evaluator},
                     {"core_model", std::string(to_string(c.kernel.model))},

@@ -130,7 +130,7 @@ TEST_F(CaseFile, ValidCaseHasTheFileValuesAndTheDocumentedDefaults) {
   EXPECT_EQ(c.ref_point, fastwake::Vec3(0.25, 0, 0));
   // [solver], [wake], [output] absent: defaults.
   EXPECT_EQ(c.lattice, fastwake::LatticePlacement::QuarterChord);
-  EXPECT_EQ(c.evaluator, "direct");
+  EXPECT_EQ(c.evaluator, "auto");
   EXPECT_EQ(c.linear, "lu");
   EXPECT_EQ(c.kernel.model, fastwake::CoreModel::Vatistas);
   EXPECT_EQ(c.kernel.vatistas_n, 2);
@@ -411,14 +411,14 @@ TEST_F(CaseFile, BadChoiceListsTheAllowedValuesAndSuggests) {
               ("'simulation.steps': missing required key"));
 }
 
-TEST_F(CaseFile, FmmEvaluatorIsNotAvailableYetTreecodeIs) {
-  const fs::path f = write("eval.toml", kWing + "[solver]\nevaluator = \"fmm\"\n");
+TEST_F(CaseFile, EvaluatorChoicesAndTheirAccuracyTable) {
+  EXPECT_EQ(read_case(write("eval.toml", kWing + "[solver]\nevaluator = \"fmm\"\n")).evaluator, "fmm");
+  EXPECT_EQ(read_case(write("eval.toml", kWing), {"solver.evaluator=direct"}).evaluator, "direct");
+  const fs::path f = write("eval.toml", kWing + "[solver]\nevaluator = \"fmn\"\n");
   const std::string m = error_of(f);
   EXPECT_HAS(m, (f.string() + ":22:"));
   EXPECT_HAS(m, ("'solver.evaluator'"));
-  EXPECT_HAS(m, ("the \"fmm\" evaluator is not available in this version; use \"treecode\" or \"direct\""));
-  EXPECT_HAS(error_of(write("eval.toml", kWing), {"solver.evaluator=fmm"}),
-             ("--set solver.evaluator=fmm: key 'solver.evaluator': the \"fmm\" evaluator is not available"));
+  EXPECT_HAS(m, ("expected one of \"direct\", \"treecode\", \"fmm\", \"auto\", got \"fmn\"; did you mean 'fmm'?"));
   // The treecode with its accuracy table.
   const CaseSpec c = read_case(write("tree.toml", kWing + "[solver]\nevaluator = \"treecode\"\n[solver.fmm]\n"
                                                           "tolerance = 1e-9\norder = 12\ntheta = 0.3\nleaf_size = 32\n"));

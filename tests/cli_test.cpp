@@ -193,7 +193,7 @@ TEST_F(Cli, RunWritesTheContractOutputs) {
   EXPECT_GT(j.at("wake_nodes").get<int>(), 0);
   EXPECT_GT(j.at("wake_segments").get<int>(), 0);
   EXPECT_EQ(j.at("bound_panels"), 12);
-  EXPECT_EQ(j.at("evaluator").at("name"), "direct");
+  EXPECT_EQ(j.at("evaluator").at("name"), "auto");
   const double CL = j.at("coefficients").at("final").at("total").at("CL").get<double>();
   EXPECT_GT(CL, 0.2);
   EXPECT_LT(CL, 0.6);
@@ -342,7 +342,7 @@ TEST_F(Cli, BadInputExitsTwoNamesFileLineKeyAndWritesNothing) {
            {"range", surface + "chord = 1\nchordwise_panels = 0\n", ":5: key 'surface[0].chordwise_panels'"},
            {"missing", surface, ":1: key 'surface[0].chord': missing required key"},
            {"malformed", surface + "chord = [1\n", "malformed TOML"},
-           {"evaluator", "[solver]\nevaluator = \"fmm\"\n" + surface + "chord = 1\n", ":2: key 'solver.evaluator'"},
+           {"evaluator", "[solver]\nevaluator = \"multipole\"\n" + surface + "chord = 1\n", ":2: key 'solver.evaluator'"},
        }) {
     const fs::path c = write(b.name + ".toml", b.toml), out = dir_ / ("out-" + b.name);
     const Result r = fastwake("run " + quote(c) + " --out " + quote(out));
@@ -369,9 +369,9 @@ TEST_F(Cli, MissingCaseFileAndBadSetExitTwo) {
   r = fastwake("run " + quote(kWing) + " --out " + quote(dir_ / "out") + " --set surface.4.chord=2");
   EXPECT_EQ(r.code, 2);
   EXPECT_HAS(r.err, "index 4 out of range");
-  r = fastwake("check " + quote(kWing) + " --set solver.evaluator=fmm");
+  r = fastwake("check " + quote(kWing) + " --set solver.evaluator=fast");
   EXPECT_EQ(r.code, 2);
-  EXPECT_HAS(r.err, "not available");
+  EXPECT_HAS(r.err, "--set solver.evaluator=fast: key 'solver.evaluator': expected one of");
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 

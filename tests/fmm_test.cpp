@@ -292,4 +292,36 @@ TEST(FmmEvaluator, EmptyInputsAndFactory) {
 }
 
 }  // namespace
+
+TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  auto cloud = [&](size_t ns, Eigen::Index nt, Segments& s, Points& t) {
+    s.resize(ns);
+    for (size_t i = 0; i < ns; ++i) {
+      const Vec3 a(u01(rng), u01(rng), u01(rng));
+      const Vec3 d(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5);
+      s.set(i, a, a + 0.05 * d, u01(rng) - 0.5, 0.001);
+    }
+    t.resize(3, nt);
+    for (Eigen::Index i = 0; i < nt; ++i) t.col(i) = Vec3(u01(rng), u01(rng), u01(rng));
+  };
+  const SegmentKernel k{};
+  const auto a = make_evaluator(EvaluatorKind::Auto, k);
+  DirectEvaluator direct(k);
+  FmmEvaluator fast(k);
+  Segments s;
+  Points t, va, vb;
+  cloud(500, 400, s, t);  // 2e5 interactions: direct, bit for bit
+  a->induced_velocity(s, t, va);
+  direct.induced_velocity(s, t, vb);
+  EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
+  static_assert(kAutoBreakEvenInteractions > 2e5 && kAutoBreakEvenInteractions < 1.2e8);
+  cloud(20000, 6000, s, t);  // 1.2e8 interactions: the FMM, bit for bit
+  a->induced_velocity(s, t, va);
+  fast.induced_velocity(s, t, vb);
+  EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(a->name(), "auto");
+}
+
 }  // namespace fastwake
