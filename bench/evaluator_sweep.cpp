@@ -2,10 +2,10 @@
 //
 //   evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake|random|rings --tolerance 1e-6
 //                   [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T]
-//                   [--skip-treecode] --json FILE
+//                   [--leaf-size L] [--skip-treecode] --json FILE
 //
 // --core-fraction sets TreecodeOptions::core_fraction (the core criterion's ε as a fraction of the
-// tolerance; default 1/30), --order and --theta override the tolerance-driven choices of both fast
+// tolerance; default 1/30), --order, --theta and --leaf-size override the tolerance-driven choices of both fast
 // evaluators (to measure error against order), --skip-treecode leaves the treecode out.
 // For each size N (number of segments) it builds the geometry, times DirectEvaluator,
 // TreecodeEvaluator and FmmEvaluator (tolerance-driven defaults) on the same segments and targets —
@@ -175,7 +175,7 @@ double peak_rss_mb() {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "evaluator_sweep: " << why
             << "\nusage: evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake|random|rings --tolerance 1e-6"
-               " [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T] [--skip-treecode] --json FILE\n";
+               " [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T] [--leaf-size L] [--skip-treecode] --json FILE\n";
   std::exit(2);
 }
 
@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
   double tolerance = 1e-6;
   int repeats = 5, threads = 0;
   double core_fraction = TreecodeOptions{}.core_fraction, theta = 0;
-  int order = -1;
+  int order = -1, leaf_size = 0;
   bool skip_treecode = false;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -216,6 +216,8 @@ int main(int argc, char** argv) {
         core_fraction = std::stod(value());
       } else if (a == "--order") {
         order = std::stoi(value());
+      } else if (a == "--leaf-size") {
+        leaf_size = std::stoi(value());
       } else if (a == "--theta") {
         theta = std::stod(value());
       } else if (a == "--skip-treecode") {
@@ -241,6 +243,7 @@ int main(int argc, char** argv) {
   topt.core_fraction = core_fraction;
   topt.order = order;
   topt.theta = theta;
+  topt.leaf_size = leaf_size;
   nlohmann::json out = nlohmann::json::array();
   std::printf("geometry %s, tolerance %g, %d threads, median of %d after a warm-up\n", geometry.c_str(), tolerance,
               omp_get_max_threads(), repeats);

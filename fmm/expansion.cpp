@@ -243,15 +243,17 @@ namespace {
 
 // The Taylor coefficients b_m(r), |m| < nd, for one r per lane (rows of kTargetBlock in b, plus the
 // zero sentinel row nd), SIMD over the lanes: the recurrence of the file comment.
-FASTWAKE_CLONES void taylor_lanes(int nd, const int* const* down1, const int* const* down2, const double* ca_,
-                                  const double* cb_, const double* rx, const double* ry, const double* rz,
-                                  double* b) {
+// `sentinel` is the row the down tables point to for absent indices (derivative_terms()); nd may
+// be smaller (a truncated expansion: the graded order keeps lower degrees first).
+FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* const* down1, const int* const* down2,
+                                  const double* ca_, const double* cb_, const double* rx, const double* ry,
+                                  const double* rz, double* b) {
   constexpr int L = kTargetBlock;
   alignas(64) double inv_r2[L];
   for (int t = 0; t < L; ++t) {
     inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
     b[t] = std::sqrt(inv_r2[t]);
-    b[nd * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
+    b[sentinel * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
   }
   for (int m = 1; m < nd; ++m) {
     const double* b1x = b + down1[0][m] * L;
@@ -369,7 +371,7 @@ FASTWAKE_CLONES void l2p_lanes(int nl, int p, const int* kx, const int* ky, cons
 }  // namespace
 
 void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx, const double* ty,
-                                const double* tz, double* b, double* u, double* v, double* w) const {
+                                const double* tz, double* b, double* u, double* v, double* w, int order) const {
   const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
   const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
   alignas(64) double rx[kTargetBlock], ry[kTargetBlock], rz[kTargetBlock];
@@ -378,8 +380,9 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
     ry[t] = ty[t] - c.y();
     rz[t] = tz[t] - c.z();
   }
-  taylor_lanes(derivative_terms(), d1, d2, ca_.data(), cb_.data(), rx, ry, rz, b);
-  curl_sum_lanes(derivative_terms(), b, Q, u, v, w);
+  const int nd = term_count(std::clamp(order, 0, p_) + 1);
+  taylor_lanes(nd, derivative_terms(), d1, d2, ca_.data(), cb_.data(), rx, ry, rz, b);
+  curl_sum_lanes(nd, b, Q, u, v, w);
 }
 
 void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,
@@ -397,7 +400,7 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
   }
   const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
   const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
-  taylor_lanes(nd, d1, d2, ca_.data(), cb_.data(), rx, ry, rz, D);
+  taylor_lanes(nd, nd, d1, d2, ca_.data(), cb_.data(), rx, ry, rz, D);
   for (int m = 0; m < nd; ++m) {
     const double f = index_factorial_[static_cast<size_t>(m)], inv = inv_index_factorial_[static_cast<size_t>(m)];
     for (int t = 0; t < L; ++t) D[m * L + t] *= f;  // D_n = n! b_n

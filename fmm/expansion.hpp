@@ -71,9 +71,11 @@ class SegmentExpansion {
   /// Writes the curl form Q of the moments M (includes the 1/(4π)).
   void curl_form(const double* M, double* Q) const;
   /// Adds to u, v, w[0..kTargetBlock) the far-field velocity of curl form Q about `centre` at the
-  /// block's targets. Allocation-free; scratch of evaluate_scratch_size().
+  /// block's targets, from the terms of the expansion up to `order` (≤ p; the moments' degree; a
+  /// well-separated cell needs fewer, see truncated_order()). Allocation-free; scratch of
+  /// evaluate_scratch_size().
   void evaluate(const double* Q, const Vec3& centre, const double* tx, const double* ty, const double* tz,
-                double* scratch, double* u, double* v, double* w) const;
+                double* scratch, double* u, double* v, double* w, int order = 1 << 20) const;
 
   /// FMM: doubles per local expansion, and of scratch for m2l / l2l / l2p.
   int local_terms() const { return term_count(p_); }

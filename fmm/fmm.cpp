@@ -302,6 +302,8 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
                             sphere.radius = std::max(sphere.radius, (Vec3(tx[i], ty[i], tz[i]) - sphere.centre).norm());
                           VelocityVisitor vis{S, expansion_, kernel_, curl_.data(), source_slot_.data(), tx, ty, tz,
                                               scratch.data(), u, v, w};
+                          vis.sphere = &sphere;
+                          vis.log_theta = std::log(params_.theta);
                           for (int k = lists_.leaf_begin[static_cast<size_t>(leaf)];
                                k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
                             traverse(S, sphere, mac, stack, vis, lists_.leaf_source[static_cast<size_t>(k)]);

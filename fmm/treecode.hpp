@@ -17,6 +17,8 @@
 // Determinism: the traversal visits cells in a fixed depth-first order, so each target's sum runs
 // over the same terms in the same order for any thread count (OpenMP over target blocks).
 // The hot loop (traversal) allocates nothing: per-thread scratch is sized before it.
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -106,7 +108,14 @@ void traverse(const Octree& tree, const TargetSphere& s, const Acceptance& mac, 
 
 /// The physics visitor of traverse(): far cells through their curl-form multipole (curl + slot[cell]
 /// · curl_size), near cells through the shared P2P kernel, for one block of targets.
+/// With `sphere` set, a far cell's expansion is truncated to the order its separation needs: the
+/// error of order p' at ratio ρ = r_cell / d (d from the cell centre to the nearest point of the
+/// sphere) goes as ρ^(p'+1), so p' = ⌈((p + 1)·ln θ + ln m) / ln ρ⌉ − 1 keeps every cell within
+/// m·θ^(p+1), a margin m = 1/10 below the bound of the least separated accepted cell (measured:
+/// m = 1 triples the relative L2 error on coaxial rings, since many cells add up).
 struct VelocityVisitor {
+  static constexpr double kLogMargin = -2.302585092994046;  // ln(1/10)
+
   const Octree& tree;
   const SegmentExpansion& expansion;
   const SegmentKernel& kernel;
@@ -116,10 +125,20 @@ struct VelocityVisitor {
   double* scratch;  ///< expansion.evaluate_scratch_size()
   double *u, *v, *w;
   long far_evaluations = 0, near_pairs = 0;
+  const TargetSphere* sphere = nullptr;
+  double log_theta = 0;  ///< ln θ of the acceptance criterion (with sphere)
 
   void far(int ci) {
-    expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()),
-                       tree.cell(ci).centre, tx, ty, tz, scratch, u, v, w);
+    const OctreeCell& c = tree.cell(ci);
+    int order = expansion.order();
+    if (sphere) {
+      const double rho = c.radius / ((c.centre - sphere->centre).norm() - sphere->radius);
+      if (rho > 0 && rho < 1)
+        order = std::clamp(static_cast<int>(std::ceil(((order + 1) * log_theta + kLogMargin) / std::log(rho) - 1e-9)) - 1,
+                           1, order);
+    }
+    expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()), c.centre,
+                       tx, ty, tz, scratch, u, v, w, order);
     ++far_evaluations;
   }
   void near(int ci) {
