@@ -4,10 +4,15 @@
 // (core/vortex.hpp) for each pair. DirectEvaluator calls it with all segments, the treecode with
 // the segments of one leaf at a time: one kernel, one loop (STYLE.md).
 //
-// Every target sums its sources one by one in range order, so the result is the scalar loop's bit
-// for bit, whatever the vector width (the AVX-512 / AVX2 / baseline clones are compiled without
-// FMA contraction) or the thread count.
+// Every target sums its sources one by one in range order, so for a given instruction set the
+// result does not depend on the thread count or on the target's place in its block. The
+// instruction sets differ in the last bits (fmm/README.md): the portable instance repeats
+// segment_velocity's operations exactly (its bits); AVX2 fuses multiply-adds; AVX-512 also replaces
+// the square roots and the division by refined reciprocal (square-root) approximations. Each
+// matches the scalar reference to a few ulp, times the pair's own condition number
+// (tests/p2p_test.cpp states the bound).
 #include <cstddef>
+#include <string_view>
 
 #include "core/vortex.hpp"
 
@@ -30,8 +35,23 @@ struct SegmentRange {
 };
 
 /// Adds to u, v, w[0..kTargetBlock) the velocity induced at the block's targets (tx, ty, tz, each
-/// kTargetBlock long) by the segments of `src`, in range order.
+/// kTargetBlock long) by the segments of `src`, in range order, with the widest instruction set of
+/// this CPU (p2p_isa()). No allocation; per-source quantities live in a 12 KiB stack buffer.
 void p2p_block(const SegmentKernel& kernel, const SegmentRange& src, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w);
+
+/// Instruction sets of the P2P kernel.
+enum class SimdIsa { Portable, Avx2, Avx512 };
+std::string_view to_string(SimdIsa isa);
+
+/// The instruction set p2p_block uses on this CPU (detected once).
+SimdIsa p2p_isa();
+/// Whether this build and CPU can run `isa` (Portable always).
+bool p2p_isa_available(SimdIsa isa);
+
+/// p2p_block with a given instruction set, for tests and benchmarks; throws std::invalid_argument
+/// if it is not available.
+void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& src, const double* tx,
+               const double* ty, const double* tz, double* u, double* v, double* w);
 
 }  // namespace fastwake

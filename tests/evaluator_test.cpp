@@ -1,5 +1,5 @@
-// Tests of the direct velocity evaluator (fmm/evaluator.hpp): it must equal a plain loop over the
-// shared SegmentKernel (same summation order per target), be bit-identical for any thread count,
+// Tests of the direct velocity evaluator (fmm/evaluator.hpp): it must match a plain loop over the
+// shared SegmentKernel (same summation order per target) to rounding, be bit-identical for any thread count,
 // and handle empty inputs.
 #include "fmm/evaluator.hpp"
 
@@ -93,9 +93,16 @@ TEST(DirectEvaluator, MatchesLoopOverSegmentKernel) {
     const Points ref = loop_reference(k, s, targets);
     for (Eigen::Index t = 0; t < targets.cols(); ++t) {
       ASSERT_TRUE(out.col(t).allFinite()) << "target " << t;
-      const double scale = ref.col(t).norm();
-      ASSERT_GT(scale, 0.0) << "target " << t;
-      EXPECT_LE((out.col(t) - ref.col(t)).norm(), 1e-14 * scale)
+      ASSERT_GT(ref.col(t).norm(), 0.0) << "target " << t;
+      // The SIMD kernel differs from SegmentKernel::velocity by a few ulp per pair (tests/p2p_test.cpp),
+      // so the difference of the sums is relative to the sum of the contributions' magnitudes, not to
+      // the magnitude of their (partly cancelling) sum. Measured worst: 8.6e-16 (AVX-512).
+      double magnitudes = 0;
+      for (size_t j = 0; j < s.size(); ++j)
+        magnitudes += k.velocity(targets.col(t), Vec3(s.ax[j], s.ay[j], s.az[j]), Vec3(s.bx[j], s.by[j], s.bz[j]),
+                                 s.gamma[j], s.rc[j])
+                          .norm();
+      EXPECT_LE((out.col(t) - ref.col(t)).norm(), 1e-14 * magnitudes)
           << to_string(k.model) << " n=" << k.vatistas_n << " target " << t << ": " << out.col(t).transpose()
           << " vs " << ref.col(t).transpose();
     }

@@ -1,0 +1,144 @@
+// The P2P source loop, written once against a small set of lane operations and included by
+// fmm/p2p.cpp inside one namespace per instruction set (portable, AVX2, AVX-512), each under its own
+// `#pragma GCC target`. Not a header: it expects the including namespace to define
+//   V, Mask, kLanes (doubles per V), kRsqrt (true: division-free form with rsqrt/rcp),
+//   load, store, bcast, add, sub, mul, fmadd (a·b+c), fmsub (a·b−c), vmax, vsqrt, vdiv, rsqrt, rcp,
+//   keep_mask, and_not_less, keep, inv_den_general, den_general, and FASTWAKE_LANE_LOOP.
+//
+// Law (core/vortex.hpp): u = Γ/(4π) (r1×r2)/D · r0·(r1/|r1| − r2/|r2|), zero on the segment's line.
+// The arithmetic follows segment_velocity step by step (same r1, r2, r0, same cross and dot
+// products, same zero mask), so the portable instance gives the reference's bits; the SIMD
+// instances fuse multiply-adds and, with kRsqrt, replace the square roots and the division by
+//   f = Γ/(4π) · (d1·rsqrt(|r1|²) − d2·rsqrt(|r2|²)) · (1/D),   d1 = r0·r1, d2 = r0·r2,
+// with 1/D = rsqrt(c2² + (rc|r0|)⁴) for Vatistas n = 2 and rcp(D) for the others.
+
+// Per-source quantities of one chunk of sources, computed once per chunk and block of targets.
+struct SourceChunk {
+  alignas(64) double r0x[kChunk];
+  alignas(64) double r0y[kChunk];
+  alignas(64) double r0z[kChunk];
+  alignas(64) double core[kChunk];  // (rc|r0|)⁴ for Vatistas n = 2, (rc|r0|)^(2n) general n, else (rc|r0|)²
+  alignas(64) double thr[kChunk];   // on-line threshold 1e-20·|r0|⁴ (c2 at or below it: zero); ∞ if r0 = 0
+  alignas(64) double g[kChunk];     // Γ/(4π)
+};
+
+template <CoreModel M, int N>
+inline void prepare(const SegmentRange& s, long j0, int m, int n, SourceChunk& c) {
+  const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
+               *bz = s.bz + j0, *gm = s.gamma + j0, *rc = s.rc + j0;
+#pragma omp simd
+  for (int j = 0; j < m; ++j) {
+    const double r0x = bx[j] - ax[j], r0y = by[j] - ay[j], r0z = bz[j] - az[j];
+    const double l2 = r0x * r0x + r0y * r0y + r0z * r0z;
+    const double core2 = rc[j] * rc[j] * l2;
+    c.r0x[j] = r0x;
+    c.r0y[j] = r0y;
+    c.r0z[j] = r0z;
+    if constexpr (M == CoreModel::Vatistas && N == 2) c.core[j] = core2 * core2;
+    else c.core[j] = core2;
+    c.thr[j] = l2 > 0.0 ? 1e-20 * l2 * l2 : kInf;  // zero length: zero (r1×r1 need not be 0 with FMA)
+    c.g[j] = gm[j] * (0.25 / kPi);
+  }
+  if constexpr (M == CoreModel::Vatistas && N == 0)
+    for (int j = 0; j < m; ++j) c.core[j] = std::pow(c.core[j], n);
+}
+
+// One source against one vector of targets: adds to (u, v, w).
+template <CoreModel M, int N>
+FASTWAKE_INLINE void interact(V px, V py, V pz, V ax, V ay, V az, V bx, V by, V bz, V r0x, V r0y, V r0z, V core, V thr,
+                     V g, int n, V& u, V& v, V& w) {
+  const V r1x = sub(px, ax), r1y = sub(py, ay), r1z = sub(pz, az);
+  const V r2x = sub(px, bx), r2y = sub(py, by), r2z = sub(pz, bz);
+  const V cx = fmsub(r1y, r2z, mul(r1z, r2y));
+  const V cy = fmsub(r1z, r2x, mul(r1x, r2z));
+  const V cz = fmsub(r1x, r2y, mul(r1y, r2x));
+  const V c2 = fmadd(cz, cz, fmadd(cy, cy, mul(cx, cx)));
+  const V s1 = fmadd(r1z, r1z, fmadd(r1y, r1y, mul(r1x, r1x)));
+  const V s2 = fmadd(r2z, r2z, fmadd(r2y, r2y, mul(r2x, r2x)));
+  const V d1 = fmadd(r0z, r1z, fmadd(r0y, r1y, mul(r0x, r1x)));
+  const V d2 = fmadd(r0z, r2z, fmadd(r0y, r2y, mul(r0x, r2x)));
+  // Zero where segment_velocity gives zero: on the line (c2 ≤ 1e-20|r0|⁴), which includes the end
+  // points (r1 = 0 or r2 = 0 makes every product in c exactly 0, fused or not) and zero-length
+  // segments (threshold ∞); cut-off: inside the core. The reference also tests |r1| = 0 and |r2| = 0;
+  // those imply c2 ≤ threshold here (|r1×r2| ≤ |r1||r2|, also when |r1|² underflows), so the test is
+  // one comparison. NaN is not masked, so it still propagates.
+  Mask k = keep_mask(c2, thr);
+  if constexpr (M == CoreModel::CutOff) k = and_not_less(k, c2, core);
+  V f;
+  if constexpr (kRsqrt) {
+    const V t = fmsub(d1, rsqrt(s1), mul(d2, rsqrt(s2)));
+    V inv_den;
+    if constexpr (M == CoreModel::Vatistas && N == 2) inv_den = rsqrt(fmadd(c2, c2, core));
+    else if constexpr (M == CoreModel::Vatistas && N == 1) inv_den = rcp(add(c2, core));
+    else if constexpr (M == CoreModel::Vatistas) inv_den = inv_den_general(c2, core, n);
+    else if constexpr (M == CoreModel::Rankine) inv_den = rcp(vmax(c2, core));
+    else inv_den = rcp(c2);
+    f = mul(mul(g, t), inv_den);
+  } else {
+    const V n1 = vsqrt(s1), n2 = vsqrt(s2);
+    V den = c2;
+    if constexpr (M == CoreModel::Vatistas && N == 2) den = vsqrt(fmadd(c2, c2, core));
+    else if constexpr (M == CoreModel::Vatistas && N == 1) den = add(c2, core);
+    else if constexpr (M == CoreModel::Vatistas) den = den_general(c2, core, n);
+    else if constexpr (M == CoreModel::Rankine) den = vmax(c2, core);
+    const V dot = fmsub(d1, n2, mul(d2, n1));
+    f = vdiv(mul(g, dot), mul(mul(n1, n2), den));
+  }
+  f = keep(k, f);
+  u = fmadd(f, cx, u);
+  v = fmadd(f, cy, v);
+  w = fmadd(f, cz, w);
+}
+
+template <CoreModel M, int N>
+void block_sum(const SegmentRange& s, const double* tx, const double* ty, const double* tz, int n, double* u,
+               double* v, double* w) {
+  constexpr int kVecs = kTargetBlock / kLanes;
+  V px[kVecs], py[kVecs], pz[kVecs], uu[kVecs], vv[kVecs], ww[kVecs];
+  for (int h = 0; h < kVecs; ++h) {
+    px[h] = load(tx + h * kLanes);
+    py[h] = load(ty + h * kLanes);
+    pz[h] = load(tz + h * kLanes);
+    uu[h] = load(u + h * kLanes);
+    vv[h] = load(v + h * kLanes);
+    ww[h] = load(w + h * kLanes);
+  }
+  SourceChunk c;
+  for (long j0 = 0; j0 < s.count; j0 += kChunk) {
+    const int m = static_cast<int>(s.count - j0 < kChunk ? s.count - j0 : kChunk);
+    prepare<M, N>(s, j0, m, n, c);
+    const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
+                 *bz = s.bz + j0;
+    for (int j = 0; j < m; ++j) {
+      const V sax = bcast(ax[j]), say = bcast(ay[j]), saz = bcast(az[j]);
+      const V sbx = bcast(bx[j]), sby = bcast(by[j]), sbz = bcast(bz[j]);
+      const V r0x = bcast(c.r0x[j]), r0y = bcast(c.r0y[j]), r0z = bcast(c.r0z[j]);
+      const V core = bcast(c.core[j]), thr = bcast(c.thr[j]), g = bcast(c.g[j]);
+      FASTWAKE_LANE_LOOP
+      for (int h = 0; h < kVecs; ++h)
+        interact<M, N>(px[h], py[h], pz[h], sax, say, saz, sbx, sby, sbz, r0x, r0y, r0z, core, thr, g, n, uu[h],
+                       vv[h], ww[h]);
+    }
+  }
+  for (int h = 0; h < kVecs; ++h) {
+    store(u + h * kLanes, uu[h]);
+    store(v + h * kLanes, vv[h]);
+    store(w + h * kLanes, ww[h]);
+  }
+}
+
+// The kernel's core model picks the instance.
+void run(const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
+                const double* tz, double* u, double* v, double* w) {
+  const int n = kernel.vatistas_n;
+  switch (kernel.model) {
+    case CoreModel::Singular: block_sum<CoreModel::Singular, 0>(s, tx, ty, tz, n, u, v, w); return;
+    case CoreModel::Rankine: block_sum<CoreModel::Rankine, 0>(s, tx, ty, tz, n, u, v, w); return;
+    case CoreModel::CutOff: block_sum<CoreModel::CutOff, 0>(s, tx, ty, tz, n, u, v, w); return;
+    case CoreModel::Vatistas:
+      if (n == 2) block_sum<CoreModel::Vatistas, 2>(s, tx, ty, tz, n, u, v, w);
+      else if (n == 1) block_sum<CoreModel::Vatistas, 1>(s, tx, ty, tz, n, u, v, w);
+      else block_sum<CoreModel::Vatistas, 0>(s, tx, ty, tz, n, u, v, w);
+      return;
+  }
+}

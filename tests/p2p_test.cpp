@@ -1,0 +1,317 @@
+// Tests of the P2P block kernel (fmm/p2p.hpp) against the scalar reference of the law,
+// SegmentKernel::velocity (core/vortex.hpp), for every instruction set this CPU runs and every core
+// model: random pairs (many inside cores), points inside cores, on the segment's line, at end
+// points, zero-length segments and targets 10⁶ segment lengths away; long source ranges (several
+// chunks) summed in order; lane independence. Fixed seeds.
+//
+// The bound. The SIMD instances compute the same quantities as the reference (r1, r2 and r0 bit for
+// bit; the cross and dot products with fused multiply-adds; 1/√ and 1/x by refined approximations
+// of ≈ 1 ulp), so they differ from it by a few roundings of each intermediate, amplified by the
+// pair's own condition number:
+//   κc = |r1||r2| / |r1×r2|   (the cross product loses digits near the segment's line),
+//   κt = (|d1|/|r1| + |d2|/|r2|) / |d1/|r1| − d2/|r2||,  d = r0·r   (the difference cancels far away).
+// Each intermediate carries ≈ one rounding (ε/2) per operation, and the refined 1/√ and 1/x of the
+// AVX-512 instance ≈ 1 ulp (fmm/p2p.cpp); the cross product's error is amplified by κc and the
+// difference's by κt, in the reference as in the fast kernel. We require
+//   |u_fast − u_ref| ≤ 4 ε (1 + κc + κt) |u_ref|,   ε = 2⁻⁵²,
+// i.e. a few ulp for well-conditioned pairs (κc, κt ≥ 1, typically a few); measured worst ratios
+// are ≈ 1.1 for AVX-512 and ≈ 1.0 for AVX2 (printed by the test), so the bound has a margin of ≈ 4. Where the
+// reference gives exactly zero (on the line, end points, zero length, inside a cut-off core) the
+// fast kernel must give exactly zero. The portable instance repeats the reference's operations, so
+// it must equal it bit for bit.
+#include "fmm/p2p.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace fastwake {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kBoundFactor = 4.0;
+
+SegmentKernel make_kernel(CoreModel model, int n = 2) {
+  SegmentKernel k;
+  k.model = model;
+  k.vatistas_n = n;
+  return k;
+}
+
+std::vector<SegmentKernel> all_kernels() {
+  return {make_kernel(CoreModel::Singular), make_kernel(CoreModel::Vatistas, 1),
+          make_kernel(CoreModel::Vatistas, 2), make_kernel(CoreModel::Vatistas, 3),
+          make_kernel(CoreModel::Rankine),  make_kernel(CoreModel::CutOff)};
+}
+
+std::vector<SimdIsa> available_isas() {
+  std::vector<SimdIsa> isas;
+  for (SimdIsa isa : {SimdIsa::Portable, SimdIsa::Avx2, SimdIsa::Avx512})
+    if (p2p_isa_available(isa)) isas.push_back(isa);
+  return isas;
+}
+
+std::string label(SimdIsa isa, const SegmentKernel& k) {
+  std::string s(to_string(isa));
+  s.append(" ");
+  s.append(to_string(k.model));
+  if (k.model == CoreModel::Vatistas) {
+    s.append(" n=");
+    s.append(std::to_string(k.vatistas_n));
+  }
+  return s;
+}
+
+struct Pair {
+  Vec3 x, a, b;
+  double gamma, rc;
+};
+
+// κc + κt of the pair (see the file comment), evaluated in double: it only scales the tolerance.
+double condition(const Pair& p) {
+  const Vec3 r1 = p.x - p.a, r2 = p.x - p.b, r0 = p.b - p.a;
+  const double n1 = r1.norm(), n2 = r2.norm(), c = r1.cross(r2).norm();
+  const double t1 = r0.dot(r1) / n1, t2 = r0.dot(r2) / n2;
+  const double kc = n1 * n2 / c, kt = (std::abs(t1) + std::abs(t2)) / std::abs(t1 - t2);
+  return std::isfinite(kc + kt) ? kc + kt : std::numeric_limits<double>::infinity();
+}
+
+// Evaluates each pair through p2p_block with `isa`: its segment alone, its target in lane 0 and the
+// next pairs' targets in the other lanes (so lanes see mixed cases: zeros next to non-zeros).
+std::vector<Vec3> fast_velocities(SimdIsa isa, const SegmentKernel& k, const std::vector<Pair>& pairs) {
+  std::vector<Vec3> out(pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    Segments s;
+    s.resize(1);
+    s.set(0, pairs[i].a, pairs[i].b, pairs[i].gamma, pairs[i].rc);
+    alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+    alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
+    for (int t = 0; t < kTargetBlock; ++t) {
+      const Vec3& x = pairs[(i + size_t(t)) % pairs.size()].x;
+      tx[t] = x.x();
+      ty[t] = x.y();
+      tz[t] = x.z();
+    }
+    p2p_block(isa, k, SegmentRange::of(s, 0, 1), tx, ty, tz, u, v, w);
+    out[i] = Vec3(u[0], v[0], w[0]);
+  }
+  return out;
+}
+
+struct Worst {
+  double ratio = 0;  // largest |Δu| / (ε (1 + κ) |u_ref|)
+};
+
+// Checks every pair of `pairs` for every instruction set and kernel against the reference.
+void expect_matches_reference(const std::vector<Pair>& pairs, const std::string& what) {
+  for (SimdIsa isa : available_isas()) {
+    for (const SegmentKernel& k : all_kernels()) {
+      const std::vector<Vec3> fast = fast_velocities(isa, k, pairs);
+      Worst worst;
+      for (size_t i = 0; i < pairs.size(); ++i) {
+        const Pair& p = pairs[i];
+        const Vec3 ref = k.velocity(p.x, p.a, p.b, p.gamma, p.rc);
+        ASSERT_TRUE(fast[i].allFinite()) << label(isa, k) << " " << what << " pair " << i;
+        if (isa == SimdIsa::Portable) {
+          EXPECT_EQ(fast[i], ref) << label(isa, k) << " " << what << " pair " << i << ": " << fast[i].transpose()
+                                  << " vs " << ref.transpose();
+          continue;
+        }
+        if (ref == Vec3::Zero()) {
+          EXPECT_EQ(fast[i], Vec3::Zero()) << label(isa, k) << " " << what << " pair " << i;
+          continue;
+        }
+        const double kappa = condition(p);
+        const double err = (fast[i] - ref).norm(), scale = kEps * (1 + kappa) * ref.norm();
+        worst.ratio = std::max(worst.ratio, err / scale);
+        EXPECT_LE(err, kBoundFactor * scale) << label(isa, k) << " " << what << " pair " << i << " kappa=" << kappa
+                                             << ": " << fast[i].transpose() << " vs " << ref.transpose();
+      }
+      if (isa != SimdIsa::Portable)
+        std::printf("[ bound    ] %-22s %-14s worst |du|/(eps(1+kappa)|u|) = %.2f (limit %.0f)\n",
+                    label(isa, k).c_str(), what.c_str(), worst.ratio, kBoundFactor);
+    }
+  }
+}
+
+Vec3 random_unit(std::mt19937& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  return Vec3(N(rng), N(rng), N(rng)).normalized();
+}
+
+TEST(P2pBlock, DetectedInstructionSetIsAvailable) {
+  EXPECT_TRUE(p2p_isa_available(p2p_isa()));
+  EXPECT_TRUE(p2p_isa_available(SimdIsa::Portable));
+  std::printf("[ isa      ] p2p_block uses %s\n", std::string(to_string(p2p_isa())).c_str());
+}
+
+TEST(P2pBlock, RandomPairsMatchTheScalarReference) {
+  std::mt19937 rng(20240611);
+  std::uniform_real_distribution<double> U(-1.0, 1.0), R(0.0, 0.3), G(-2.0, 2.0);
+  std::vector<Pair> pairs;
+  for (int i = 0; i < 2000; ++i)
+    pairs.push_back({Vec3(U(rng), U(rng), U(rng)), Vec3(U(rng), U(rng), U(rng)), Vec3(U(rng), U(rng), U(rng)), G(rng),
+                     i % 10 == 0 ? 0.0 : R(rng)});
+  expect_matches_reference(pairs, "random");
+}
+
+// Targets at distance h = rc·{0.01, 0.3, 1, 3} from the segment's line, beside it and beyond its ends.
+TEST(P2pBlock, TargetsInsideCoresMatchTheScalarReference) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0), S(-0.5, 1.5), G(-2.0, 2.0);
+  std::vector<Pair> pairs;
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 a(U(rng), U(rng), U(rng)), b = a + (0.05 + 0.5 * std::abs(U(rng))) * random_unit(rng);
+    const double rc = 0.02;
+    const Vec3 perp = (b - a).cross(random_unit(rng)).normalized();
+    const double h = rc * std::array<double, 4>{0.01, 0.3, 1.0, 3.0}[size_t(i % 4)];
+    pairs.push_back({a + S(rng) * (b - a) + h * perp, a, b, G(rng), rc});
+  }
+  expect_matches_reference(pairs, "inside cores");
+}
+
+// On the line (inside, beyond either end), exactly at the end points, zero-length segments: the
+// reference gives exactly zero, so must every instance (and nothing may be NaN).
+TEST(P2pBlock, ZeroOnTheLineAtEndPointsAndForZeroLength) {
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<Pair> pairs;
+  for (int i = 0; i < 50; ++i) {
+    const Vec3 a(U(rng), U(rng), U(rng)), b(U(rng), U(rng), U(rng));
+    for (double s : {-2.0, -0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 3.0}) pairs.push_back({a + s * (b - a), a, b, 1.3, 0.05});
+    pairs.push_back({a, a, b, 1.3, 0.0});
+    pairs.push_back({b, a, b, 1.3, 0.1});
+    pairs.push_back({Vec3(U(rng), U(rng), U(rng)), a, a, 1.3, 0.05});  // zero length
+    pairs.push_back({a, a, a, 1.3, 0.05});
+  }
+  for (const SegmentKernel& k : all_kernels())
+    for (const Pair& p : pairs) ASSERT_EQ(k.velocity(p.x, p.a, p.b, p.gamma, p.rc), Vec3::Zero()) << "test setup";
+  expect_matches_reference(pairs, "on the line");
+}
+
+// Targets 10⁶ segment lengths away: the difference r0·(r1/|r1| − r2/|r2|) cancels ~6 digits in
+// both forms (κt ≈ 10⁶); the bound scales with it. Also a few lengths away (κ moderate).
+TEST(P2pBlock, FarTargetsMatchTheScalarReference) {
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> U(-1.0, 1.0), G(-2.0, 2.0);
+  std::vector<Pair> pairs;
+  for (int i = 0; i < 500; ++i) {
+    const double len = 0.1;
+    const Vec3 a(U(rng), U(rng), U(rng)), b = a + len * random_unit(rng);
+    const double dist = len * (i % 2 == 0 ? 1e6 : 5.0);
+    pairs.push_back({a + dist * random_unit(rng), a, b, G(rng), 1e-3});
+  }
+  expect_matches_reference(pairs, "far");
+}
+
+// A long range (several source chunks, zero-length segments and end-point hits among them) summed
+// into non-zero initial values: each target's sum matches the in-order sum of the reference to the
+// bound summed over the sources, and the initial values are added to, not overwritten.
+TEST(P2pBlock, LongRangesAccumulateInSourceOrder) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0.0, 1.0), G(-2.0, 2.0), R(0.0, 0.05);
+  const size_t ns = 1000;  // > 3 chunks of 256
+  Segments s;
+  s.resize(ns);
+  for (size_t j = 0; j < ns; ++j) {
+    const Vec3 a(U(rng), U(rng), U(rng));
+    const Vec3 b = j % 97 == 0 ? a : Vec3(a + 0.2 * random_unit(rng));
+    s.set(j, a, b, G(rng), R(rng));
+  }
+  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+  for (int t = 0; t < kTargetBlock; ++t) {
+    tx[t] = U(rng);
+    ty[t] = U(rng);
+    tz[t] = U(rng);
+  }
+  tx[3] = s.ax[300];  // on an end point of a segment in the second chunk
+  ty[3] = s.ay[300];
+  tz[3] = s.az[300];
+  const Vec3 start(0.5, -0.25, 2.0);
+  for (SimdIsa isa : available_isas()) {
+    for (const SegmentKernel& k : all_kernels()) {
+      alignas(64) double u[kTargetBlock], v[kTargetBlock], w[kTargetBlock];
+      std::fill(u, u + kTargetBlock, start.x());
+      std::fill(v, v + kTargetBlock, start.y());
+      std::fill(w, w + kTargetBlock, start.z());
+      p2p_block(isa, k, SegmentRange::of(s, 0, ns), tx, ty, tz, u, v, w);
+      for (int t = 0; t < kTargetBlock; ++t) {
+        const Vec3 x(tx[t], ty[t], tz[t]);
+        Vec3 ref = start;
+        double tol = kEps * start.norm();
+        for (size_t j = 0; j < ns; ++j) {
+          const Pair p{x, Vec3(s.ax[j], s.ay[j], s.az[j]), Vec3(s.bx[j], s.by[j], s.bz[j]), s.gamma[j], s.rc[j]};
+          const Vec3 uj = k.velocity(p.x, p.a, p.b, p.gamma, p.rc);
+          ref += uj;
+          // Per pair the bound of the file comment, plus one rounding of the running sum.
+          if (uj != Vec3::Zero()) tol += kEps * (kBoundFactor * (1 + condition(p)) * uj.norm() + ref.norm());
+        }
+        const Vec3 got(u[t], v[t], w[t]);
+        if (isa == SimdIsa::Portable) {
+          EXPECT_EQ(got, ref) << label(isa, k) << " target " << t;
+        } else {
+          EXPECT_LE((got - ref).norm(), tol) << label(isa, k) << " target " << t << ": " << got.transpose() << " vs "
+                                             << ref.transpose();
+        }
+      }
+    }
+  }
+}
+
+// Lanes are independent: a target gives the same bits in any lane of its block, and an empty range
+// leaves the block untouched.
+TEST(P2pBlock, LanesAreIndependentAndEmptyRangesAddNothing) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  Segments s;
+  s.resize(300);
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Vec3 a(U(rng), U(rng), U(rng));
+    s.set(j, a, a + 0.3 * random_unit(rng), U(rng) - 0.5, 0.01);
+  }
+  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+  for (int t = 0; t < kTargetBlock; ++t) {
+    tx[t] = U(rng);
+    ty[t] = U(rng);
+    tz[t] = U(rng);
+  }
+  for (SimdIsa isa : available_isas()) {
+    for (const SegmentKernel& k : all_kernels()) {
+      alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
+      p2p_block(isa, k, SegmentRange::of(s, 0, s.size()), tx, ty, tz, u, v, w);
+      for (int shift = 1; shift < kTargetBlock; shift += 3) {
+        alignas(64) double rx[kTargetBlock], ry[kTargetBlock], rz[kTargetBlock];
+        alignas(64) double ru[kTargetBlock] = {}, rv[kTargetBlock] = {}, rw[kTargetBlock] = {};
+        for (int t = 0; t < kTargetBlock; ++t) {
+          const int from = (t + shift) % kTargetBlock;
+          rx[t] = tx[from];
+          ry[t] = ty[from];
+          rz[t] = tz[from];
+        }
+        p2p_block(isa, k, SegmentRange::of(s, 0, s.size()), rx, ry, rz, ru, rv, rw);
+        for (int t = 0; t < kTargetBlock; ++t) {
+          const int from = (t + shift) % kTargetBlock;
+          EXPECT_EQ(ru[t], u[from]) << label(isa, k) << " lane " << t;
+          EXPECT_EQ(rv[t], v[from]) << label(isa, k) << " lane " << t;
+          EXPECT_EQ(rw[t], w[from]) << label(isa, k) << " lane " << t;
+        }
+      }
+      alignas(64) double eu[kTargetBlock], ev[kTargetBlock], ew[kTargetBlock];
+      std::copy(u, u + kTargetBlock, eu);
+      std::copy(v, v + kTargetBlock, ev);
+      std::copy(w, w + kTargetBlock, ew);
+      p2p_block(isa, k, SegmentRange::of(s, 5, 5), tx, ty, tz, eu, ev, ew);
+      for (int t = 0; t < kTargetBlock; ++t) EXPECT_TRUE(eu[t] == u[t] && ev[t] == v[t] && ew[t] == w[t]) << t;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fastwake
