@@ -8,6 +8,9 @@
 // the same as the counter "interactions_per_s"; "threads" is the OpenMP thread count used.
 // BM_Direct uses OpenMP's default thread count (OMP_NUM_THREADS or all cores);
 // BM_DirectSingleThread pins one thread, so the parallel speed-up is the ratio of the two in one run.
+// BM_P2pIsa/<isa>/N runs the P2P block kernel itself (fmm/p2p.hpp) on one thread with a given
+// instruction set (0 portable, 1 AVX2, 2 AVX-512; skipped where the CPU lacks it), so the instances
+// can be compared on one machine in one run.
 //
 //   direct_benchmark --benchmark_min_time=0.2 --benchmark_repetitions=5
 //                    --benchmark_report_aggregates_only=true
@@ -16,8 +19,10 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
 
 #include "fmm/evaluator.hpp"
+#include "fmm/p2p.hpp"
 
 namespace {
 
@@ -81,6 +86,39 @@ void run_direct(benchmark::State& state, int threads) {
 void BM_Direct(benchmark::State& state) { run_direct(state, 0); }
 void BM_DirectSingleThread(benchmark::State& state) { run_direct(state, 1); }
 
+void BM_P2pIsa(benchmark::State& state) {
+  const auto isa = static_cast<fastwake::SimdIsa>(state.range(0));
+  if (!fastwake::p2p_isa_available(isa)) {
+    state.SkipWithError("instruction set not available on this CPU");
+    return;
+  }
+  const int64_t n = state.range(1);
+  const Problem p = make_problem(n, 20240607u);
+  SegmentKernel kernel;
+  const auto all = fastwake::SegmentRange::of(p.segments, 0, p.segments.size());
+  constexpr int kB = fastwake::kTargetBlock;
+  alignas(64) double tx[kB], ty[kB], tz[kB], u[kB], v[kB], w[kB];
+  for (auto _ : state) {
+    for (int64_t t0 = 0; t0 + kB <= n; t0 += kB) {
+      for (int t = 0; t < kB; ++t) {
+        tx[t] = p.targets(0, t0 + t);
+        ty[t] = p.targets(1, t0 + t);
+        tz[t] = p.targets(2, t0 + t);
+        u[t] = v[t] = w[t] = 0;
+      }
+      fastwake::p2p_block(isa, kernel, all, tx, ty, tz, u, v, w);
+      benchmark::DoNotOptimize(u);
+      benchmark::DoNotOptimize(v);
+      benchmark::DoNotOptimize(w);
+    }
+  }
+  state.SetLabel(std::string(fastwake::to_string(isa)));
+  const int64_t interactions = (n / kB) * kB * n;
+  state.SetItemsProcessed(state.iterations() * interactions);
+  state.counters["interactions_per_s"] =
+      benchmark::Counter(static_cast<double>(interactions), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // Wall-clock time: the work runs on OpenMP threads, not only the benchmark's own thread.
 BENCHMARK(BM_Direct)->Arg(256)->Arg(1024)->Arg(4096)->Arg(8192)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DirectSingleThread)
@@ -90,6 +128,7 @@ BENCHMARK(BM_DirectSingleThread)
     ->Arg(8192)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_P2pIsa)->ArgsProduct({{0, 1, 2}, {4096}})->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,7 +1,9 @@
 #pragma once
 // The straight vortex-segment Biot–Savart kernel with its core models. This is the one place the
-// law is written down: the direct evaluator, influence-matrix assembly, load computation and (later)
-// the FMM near field all call SegmentKernel.
+// law is written down: influence-matrix assembly and load computation call SegmentKernel, and it is
+// the scalar reference of the SIMD block kernel (fmm/p2p.hpp) that direct summation and the
+// treecode/FMM near field use — that kernel follows segment_velocity step by step (its portable
+// instance gives these bits; tests/p2p_test.cpp bounds the SIMD instances' difference).
 //
 // Segment a→b with circulation Γ (positive by the right-hand rule about a→b), target x:
 //   r1 = x − a, r2 = x − b, r0 = b − a

@@ -7,8 +7,10 @@ add_library(fastwake_fmm
 )
 target_include_directories(fastwake_fmm PUBLIC ${PROJECT_SOURCE_DIR})
 # sqrt without errno and divisions that may be evaluated in masked-off SIMD lanes let the
-# direct kernel vectorise. This is not -ffast-math: IEEE results, evaluation order and NaN/Inf
-# handling are unchanged (FastWake never enables floating-point traps). No FMA contraction, so the
-# AVX-512 / AVX2 / baseline clones of the kernel give identical bits.
+# kernels vectorise. This is not -ffast-math: IEEE results, evaluation order and NaN/Inf
+# handling are unchanged (FastWake never enables floating-point traps). No FMA contraction by the
+# compiler: the multipole clones (expansion.cpp) give identical bits on every ISA and the portable
+# P2P instance repeats the scalar law's roundings; the AVX2 / AVX-512 P2P instances (p2p.cpp) fuse
+# multiply-adds explicitly with intrinsics, where the code says so.
 target_compile_options(fastwake_fmm PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 target_link_libraries(fastwake_fmm PUBLIC fastwake_core OpenMP::OpenMP_CXX PRIVATE fastwake_warnings)

@@ -33,8 +33,8 @@ constexpr int kBlock = kTargetBlock;
 }  // namespace
 
 // Blocks of kBlock targets against all segments through the shared P2P block kernel (fmm/p2p.hpp):
-// every target sums its sources one by one in source order, so the result equals the scalar loop
-// bit for bit, whatever the vector width or the thread count.
+// every target sums its sources one by one in source order, so the result does not depend on the
+// thread count (bit for bit); it matches the scalar loop over SegmentKernel to a few ulp per pair.
 void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets, Points& out) {
   out.resize(3, targets.cols());
   if (targets.cols() == 0) return;

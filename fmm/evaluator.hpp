@@ -24,9 +24,10 @@ class VelocityEvaluator {
   virtual void induced_velocity(const Segments& segments, const Points& targets, Points& out) = 0;
 };
 
-/// Exact summation with the shared SegmentKernel: OpenMP over targets, SIMD over sources.
-/// Each target's sum runs over the sources in the same order whatever the thread count, so the
-/// result is bit-identical for any number of threads.
+/// Exact summation with the shared P2P kernel (fmm/p2p.hpp, the law of SegmentKernel): OpenMP over
+/// target blocks, SIMD over a block's targets. Each target's sum runs over the sources in the same
+/// order whatever the thread count, so the result is bit-identical for any number of threads (on
+/// one machine: the AVX-512, AVX2 and portable instances differ in the last bits).
 class DirectEvaluator final : public VelocityEvaluator {
  public:
   explicit DirectEvaluator(SegmentKernel kernel = {}) : kernel_(kernel) {}

@@ -1,6 +1,7 @@
 #include "fmm/p2p.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -179,13 +180,24 @@ FASTWAKE_INLINE V inv_den_general(V c2, V core_n, int n) { return rcp(den_genera
 #undef FASTWAKE_LANE_LOOP
 #endif  // FASTWAKE_X86_SIMD
 
-SimdIsa detect_isa() {
+SimdIsa widest_isa() {
 #if FASTWAKE_X86_SIMD
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f")) return SimdIsa::Avx512;
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdIsa::Avx2;
 #endif
   return SimdIsa::Portable;
+}
+
+// The widest instruction set of this CPU, or a narrower one named by FASTWAKE_P2P_ISA
+// ("portable", "avx2"), e.g. for results that are bit-identical across machines.
+SimdIsa detect_isa() {
+  const SimdIsa widest = widest_isa();
+  const char* env = std::getenv("FASTWAKE_P2P_ISA");
+  if (env == nullptr) return widest;
+  for (SimdIsa isa : {SimdIsa::Portable, SimdIsa::Avx2, SimdIsa::Avx512})
+    if (to_string(isa) == env && static_cast<int>(isa) <= static_cast<int>(widest)) return isa;
+  return widest;
 }
 
 }  // namespace
@@ -200,12 +212,8 @@ std::string_view to_string(SimdIsa isa) {
 }
 
 bool p2p_isa_available(SimdIsa isa) {
-  switch (isa) {
-    case SimdIsa::Portable: return true;
-    case SimdIsa::Avx2: return p2p_isa() != SimdIsa::Portable;
-    case SimdIsa::Avx512: return p2p_isa() == SimdIsa::Avx512;
-  }
-  return false;
+  static const SimdIsa widest = widest_isa();
+  return static_cast<int>(isa) <= static_cast<int>(widest);
 }
 
 SimdIsa p2p_isa() {

@@ -44,7 +44,9 @@ void p2p_block(const SegmentKernel& kernel, const SegmentRange& src, const doubl
 enum class SimdIsa { Portable, Avx2, Avx512 };
 std::string_view to_string(SimdIsa isa);
 
-/// The instruction set p2p_block uses on this CPU (detected once).
+/// The instruction set p2p_block uses: the widest this CPU supports, or a narrower one named by the
+/// environment variable FASTWAKE_P2P_ISA ("portable" or "avx2"), read once. "portable" gives the
+/// same bits on every machine (those of SegmentKernel).
 SimdIsa p2p_isa();
 /// Whether this build and CPU can run `isa` (Portable always).
 bool p2p_isa_available(SimdIsa isa);

@@ -109,6 +109,7 @@ void block_sum(const SegmentRange& s, const double* tx, const double* ty, const 
     prepare<M, N>(s, j0, m, n, c);
     const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
                  *bz = s.bz + j0;
+#pragma GCC unroll 2
     for (int j = 0; j < m; ++j) {
       const V sax = bcast(ax[j]), say = bcast(ay[j]), saz = bcast(az[j]);
       const V sbx = bcast(bx[j]), sby = bcast(by[j]), sbz = bcast(bz[j]);
