@@ -1,7 +1,7 @@
 #pragma once
 // The near-field (P2P) block kernel shared by every evaluator: a block of kTargetBlock targets
-// against a contiguous range of segments, SIMD over the block's targets, the shared SegmentKernel
-// (core/vortex.hpp) for each pair. DirectEvaluator calls it with all segments, the treecode with
+// against a contiguous range of segments, SIMD over the block's targets, the law of SegmentKernel
+// (core/vortex.hpp, its scalar reference) for each pair. DirectEvaluator calls it with all segments, the treecode with
 // the segments of one leaf at a time: one kernel, one loop (STYLE.md).
 //
 // Every target sums its sources one by one in range order, so for a given instruction set the
@@ -46,7 +46,7 @@ std::string_view to_string(SimdIsa isa);
 
 /// The instruction set p2p_block uses: the widest this CPU supports, or a narrower one named by the
 /// environment variable FASTWAKE_P2P_ISA ("portable" or "avx2"), read once. "portable" gives the
-/// same bits on every machine (those of SegmentKernel).
+/// bits of SegmentKernel, the same on every machine (up to std::pow for a general Vatistas n).
 SimdIsa p2p_isa();
 /// Whether this build and CPU can run `isa` (Portable always).
 bool p2p_isa_available(SimdIsa isa);
