@@ -18,6 +18,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(nanoflann REQUIRED)
 
 # Warnings are errors in FastWake's own targets only (never exported to users).
 add_library(fastwake_warnings INTERFACE)

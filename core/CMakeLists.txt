@@ -6,6 +6,8 @@ add_library(fastwake_core
   vortex_system.cpp
   loads.cpp
   generators.cpp
+  closed_body.cpp
+  point_search.cpp
   kinematics.cpp
   case.cpp
   writers.cpp
@@ -13,5 +15,5 @@ add_library(fastwake_core
 target_include_directories(fastwake_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fastwake_core
   PUBLIC Eigen3::Eigen
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fastwake_warnings)
+  PRIVATE nanoflann::nanoflann OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fastwake_warnings)
 target_compile_definitions(fastwake_core PRIVATE FASTWAKE_VERSION="${PROJECT_VERSION}")

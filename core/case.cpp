@@ -486,16 +486,115 @@ void read_rotor(Reader& r, const toml::table& t, RotorSpec& s) {
   s.hub_orientation_deg = r.vec3("hub_orientation_deg", Vec3::Zero());
 }
 
+void read_sphere(Reader& r, const toml::table& t, SphereParams& p) {
+  p.radius = r.number("radius", 1.0, positive, "a positive length");
+  p.center = r.vec3("center", Vec3::Zero());
+  p.mesh = r.choice("mesh", "lat-long", {"lat-long", "cube-sphere"}) == "lat-long" ? SphereMesh::LatLong
+                                                                                   : SphereMesh::CubeSphere;
+  const char* other = p.mesh == SphereMesh::LatLong ? "cube_divisions" : "latitude_panels";
+  for (const char* k : {"latitude_panels", "longitude_panels", "cube_divisions"}) {
+    const bool latlong_key = std::string_view(k) != "cube_divisions";
+    if (t.get(k) && latlong_key != (p.mesh == SphereMesh::LatLong))
+      r.fail(t.get(k), k, std::string("belongs to mesh = \"") + (latlong_key ? "lat-long" : "cube-sphere") +
+                              "\", not to this mesh (use " + other + ")");
+  }
+  p.latitude_panels = static_cast<int>(r.integer("latitude_panels", 32, 2, 4000));
+  p.longitude_panels = static_cast<int>(r.integer("longitude_panels", 64, 3, 8000));
+  p.cube_divisions = static_cast<int>(r.integer("cube_divisions", 18, 1, 2000));
+}
+
 SurfaceSpec read_surface(const toml::table& t, size_t index, const Context& ctx) {
   Reader r(t, indexed("surface", index), ctx, line_of(t));
   SurfaceSpec s;
   s.name = r.string("name", "surface" + std::to_string(index));
   s.group = r.string("group", s.name);
-  s.generator = r.choice("generator", "flat-plate", {"flat-plate", "rotor"});
+  s.generator = r.choice("generator", "flat-plate", {"flat-plate", "rotor", "sphere"});
+  const bool closed_generator = s.generator == "sphere";
+  s.closed = r.boolean("closed", closed_generator);
+  if (s.closed != closed_generator)
+    r.fail(t.get("closed"), "closed",
+           closed_generator ? "a " + s.generator + " is a closed body; leave out closed or set it to true"
+                            : "generator \"" + s.generator + "\" makes an open (lifting) surface; closed = true needs a "
+                              "closed body (generator = \"sphere\")");
   if (s.is_rotor()) read_rotor(r, t, s.rotor);
+  else if (s.generator == "sphere") read_sphere(r, t, s.sphere);
   else read_flat_plate(r, s.plate);
   r.finish();
+  if (s.closed) {
+    // The check every closed mesh passes: consistent outward normals, no holes (thesis §4.4).
+    const Mesh m = make_sphere(s.sphere, s.name, s.group).mesh;
+    const std::string problem = check_closed_mesh(m).problem();
+    if (!problem.empty()) r.fail(nullptr, "generator", "closed surface '" + s.name + "': " + problem);
+  }
   return s;
+}
+
+/// A probe set: {type = "points" | "line" | "circle" | "plane", …} → points appended to `out`.
+void read_probe_set(Reader& r, const toml::table& t, std::vector<Vec3>& out) {
+  const std::string type = r.choice("type", "points", {"points", "line", "circle", "plane"});
+  auto count = [&](const char* key) { return static_cast<int>(r.integer(key, 0, 1, 10000000)); };
+  if (type == "points") {
+    const toml::node* n = r.find("points");
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a) r.fail(n, "points", "expected an array of points [[x, y, z], ...]");
+    for (size_t i = 0; i < a->size(); ++i) {
+      const toml::array* q = a->get(i)->as_array();
+      Vec3 v;
+      bool ok = q && q->size() == 3;
+      for (size_t k = 0; ok && k < 3; ++k) {
+        const toml::node& e = *q->get(k);
+        if (auto f = e.as_floating_point()) v[static_cast<Eigen::Index>(k)] = f->get();
+        else if (auto j = e.as_integer()) v[static_cast<Eigen::Index>(k)] = static_cast<double>(j->get());
+        else ok = false;
+        ok = ok && std::isfinite(v[static_cast<Eigen::Index>(k)]);
+      }
+      if (!ok) r.fail(n, "points", "expected an array of points [[x, y, z], ...]; element " + std::to_string(i) + " is not 3 finite numbers");
+      out.push_back(v);
+    }
+    return;
+  }
+  if (type == "line") {
+    const Vec3 a = r.vec3("start", Vec3::Zero()), b = r.vec3("end", Vec3::Zero());
+    if (!t.get("start") || !t.get("end") || !t.get("points"))
+      r.fail(nullptr, t.get("start") ? (t.get("end") ? "points" : "end") : "start",
+             "missing required key: a line of probes needs start, end and points");
+    const int n = count("points");
+    for (int i = 0; i < n; ++i) out.push_back(n == 1 ? a : Vec3(a + (b - a) * (static_cast<double>(i) / (n - 1))));
+    return;
+  }
+  if (type == "circle") {
+    const Vec3 c = r.vec3("center", Vec3::Zero());
+    const Vec3 nrm = r.vec3("normal", Vec3::UnitZ());
+    const double radius = r.number("radius", std::nullopt, positive, "a positive radius");
+    if (!t.get("points")) r.fail(nullptr, "points", "missing required key: the number of probes on the circle");
+    const int n = count("points");
+    if (!(nrm.norm() > 0)) r.fail(t.get("normal"), "normal", "expected a non-zero vector");
+    // Start direction: the first of x, y, z that is not along the normal, made perpendicular.
+    const Vec3 k = nrm.normalized();
+    Vec3 e1 = Vec3::UnitX() - k.x() * k;
+    if (e1.norm() < 1e-6) e1 = Vec3::UnitY() - k.y() * k;
+    e1.normalize();
+    const Vec3 e2 = k.cross(e1);
+    for (int i = 0; i < n; ++i) {
+      const double a = 2.0 * kPi * i / n;
+      out.push_back(c + radius * (std::cos(a) * e1 + std::sin(a) * e2));
+    }
+    return;
+  }
+  // plane: origin + i/(nu−1)·u + j/(nv−1)·v
+  const Vec3 o = r.vec3("origin", Vec3::Zero()), u = r.vec3("u", Vec3::Zero()), v = r.vec3("v", Vec3::Zero());
+  const toml::node* pn = r.find("points");
+  const toml::array* pa = pn ? pn->as_array() : nullptr;
+  if (!t.get("u") || !t.get("v")) r.fail(nullptr, t.get("u") ? "v" : "u", "missing required key: a plane of probes needs origin, u, v and points = [nu, nv]");
+  if (!pa || pa->size() != 2 || !pa->get(0)->as_integer() || !pa->get(1)->as_integer() ||
+      pa->get(0)->as_integer()->get() < 1 || pa->get(1)->as_integer()->get() < 1 ||
+      pa->get(0)->as_integer()->get() * pa->get(1)->as_integer()->get() > 10000000)
+    r.fail(pn, "points", "expected [nu, nv], two positive integers (at most 1e7 probes)");
+  const int nu = static_cast<int>(pa->get(0)->as_integer()->get()), nv = static_cast<int>(pa->get(1)->as_integer()->get());
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i)
+      out.push_back(o + (nu > 1 ? static_cast<double>(i) / (nu - 1) : 0.0) * u +
+                    (nv > 1 ? static_cast<double>(j) / (nv - 1) : 0.0) * v);
 }
 
 }  // namespace
@@ -585,7 +684,19 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       c.fmm_verify_every = static_cast<int>(f.integer("verify_every", 50, 0, 1000000000));
       f.finish();
     }
-    c.linear = r.choice("linear", "lu", {"lu"});
+    c.linear = r.choice("linear", "lu", {"lu", "gmres"});
+    if (const toml::table* gt = r.table("gmres")) {
+      Reader g(*gt, "solver.gmres", ctx, line_of(*gt));
+      c.gmres_tolerance = g.optional_number("tolerance", [](double v) { return v >= 1e-15 && v < 1; },
+                                            "a relative residual in [1e-15, 1)");
+      c.gmres_restart = static_cast<int>(g.integer("restart", 60, 1, 10000));
+      c.gmres_max_iterations = static_cast<int>(g.integer("max_iterations", 1000, 1, 100000000));
+      c.gmres_matvec = g.choice("matvec", "dense", {"dense", "fmm"});
+      c.gmres_preconditioner = g.choice("preconditioner", "near-field", {"near-field", "none"});
+      c.gmres_near_radius = g.number("near_radius", 3.0, [](double v) { return v > 0 && v <= 100; },
+                                     "a radius in (0, 100] mean panel sizes");
+      g.finish();
+    }
     c.kernel.model = *core_model_from_string(
         r.choice("core_model", "vatistas", {"vatistas", "rankine", "cutoff", "none"}));
     c.kernel.vatistas_n = static_cast<int>(r.integer("vatistas_n", 2, 1, 16));
@@ -608,6 +719,33 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     Reader r(*t, "output", ctx, line_of(*t));
     c.vtk = r.boolean("vtk", true);
     c.vtk_every = static_cast<int>(r.integer("every", 1, 1, 1000000000));
+    std::vector<Vec3> probes;
+    if (const toml::node* pn = r.find("probes")) {
+      const std::string key = "output.probes";
+      if (const toml::table* pt = pn->as_table()) {  // [output.probes]: one set
+        Reader pr(*pt, key, ctx, line_of(*pt));
+        read_probe_set(pr, *pt, probes);
+        pr.finish();
+      } else if (const toml::array* pa = pn->as_array(); pa && pa->is_array_of_tables() && !pa->empty()) {
+        for (size_t i = 0; i < pa->size(); ++i) {  // [[output.probes]]: several sets
+          const toml::table& pt = *pa->get(i)->as_table();
+          Reader pr(pt, indexed(key, i), ctx, line_of(pt));
+          read_probe_set(pr, pt, probes);
+          pr.finish();
+        }
+      } else if (pa) {  // probes = [[x, y, z], ...]: a list of points
+        toml::table wrapped;
+        wrapped.insert("points", *pa);
+        Reader pr(wrapped, "output", ctx, line_of(*pn));
+        std::vector<Vec3> pts;
+        read_probe_set(pr, wrapped, pts);
+        probes = pts;
+      } else {
+        r.fail(pn, "probes", "expected a list of points [[x, y, z], ...] or a probe table ([output.probes] or [[output.probes]])");
+      }
+    }
+    c.probes.resize(3, static_cast<Eigen::Index>(probes.size()));
+    for (size_t i = 0; i < probes.size(); ++i) c.probes.col(static_cast<Eigen::Index>(i)) = probes[i];
     r.finish();
   }
 
@@ -660,6 +798,9 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
                        ": key 'freestream.velocity': without rotors and without a free stream there is no reference "
                        "speed; set freestream.velocity or reference.velocity");
   }
+  if (c.linear == "gmres" && c.type == SimulationType::Unsteady)
+    throw InputError(where("solver") + ": key 'solver.linear': \"gmres\" solves steady cases in this version; use \"lu\" "
+                     "for unsteady cases");
   // A rotor's group holds that rotor's blades only (one hub per group for CT, CQ and moments).
   for (size_t i = 0; i < c.surfaces.size(); ++i) {
     if (!c.surfaces[i].is_rotor()) continue;

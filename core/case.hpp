@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/closed_body.hpp"
 #include "core/generators.hpp"
 #include "core/surface.hpp"
 #include "core/vortex.hpp"
@@ -36,9 +37,11 @@ struct RotorSpec {
 struct SurfaceSpec {
   std::string name;
   std::string group;
-  std::string generator;  ///< "flat-plate" or "rotor"
+  std::string generator;  ///< "flat-plate", "rotor", "sphere"
   FlatPlateParams plate;
   RotorSpec rotor;
+  SphereParams sphere;
+  bool closed = false;    ///< a closed body (implied by the closed generators)
   bool is_rotor() const { return generator == "rotor"; }
 };
 
@@ -69,7 +72,13 @@ struct CaseSpec {
   std::optional<int> fmm_leaf_size;      ///< solver.fmm.leaf_size
   std::optional<double> fmm_core_fraction;  ///< solver.fmm.core_fraction
   int fmm_verify_every = 50;             ///< solver.fmm.verify_every (0: never)
-  std::string linear = "lu";
+  std::string linear = "lu";             ///< solver.linear: "lu" or "gmres"
+  std::optional<double> gmres_tolerance; ///< solver.gmres.tolerance (default 1e-8; fmm matvec: max(1e-8, fmm tolerance))
+  int gmres_restart = 60;                ///< solver.gmres.restart
+  int gmres_max_iterations = 1000;       ///< solver.gmres.max_iterations
+  std::string gmres_matvec = "dense";    ///< solver.gmres.matvec: "dense" or "fmm"
+  std::string gmres_preconditioner = "near-field";  ///< solver.gmres.preconditioner: "near-field" or "none"
+  double gmres_near_radius = 3.0;        ///< solver.gmres.near_radius (mean panel sizes)
   SegmentKernel kernel;                  ///< solver.core_model, solver.vatistas_n
   double core_radius = 0.0;              ///< solver.core_radius (length)
   std::optional<double> wake_core_radius;  ///< solver.wake_core_radius (default core_radius)
@@ -82,6 +91,7 @@ struct CaseSpec {
 
   bool vtk = true;                       ///< output.vtk
   int vtk_every = 1;                     ///< output.every
+  Points probes;                         ///< output.probes, resolved to points (3×M; empty: none)
 
   std::vector<SurfaceSpec> surfaces;
 

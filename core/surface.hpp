@@ -28,6 +28,8 @@ struct Surface {
   std::string group;
   Mesh mesh;
   bool lifting = true;
+  /// A closed (bluff) body: no wake, outward normals, ring circulations unique up to a constant.
+  bool closed = false;
   std::optional<StructuredGrid> grid;
   /// Trailing-edge nodes in shedding order: segment k runs trailing_edge[k] → trailing_edge[k+1]
   /// in the loop direction of its bound panel trailing_edge_panels[k].

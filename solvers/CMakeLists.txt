@@ -1,5 +1,7 @@
 add_library(fastwake_solvers
   influence.cpp
+  linear.cpp
+  near_field.cpp
   steady.cpp
   unsteady.cpp
   run.cpp
@@ -10,6 +12,21 @@ target_link_libraries(fastwake_solvers
   PUBLIC fastwake_fmm
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11 fastwake_warnings)
 target_compile_definitions(fastwake_solvers PRIVATE FASTWAKE_VERSION="${PROJECT_VERSION}")
+
+# SuiteSparse UMFPACK for the near-field preconditioner (Debian's libsuitesparse-dev 5.12 ships no
+# CMake config, hence find_path/find_library). Without it Eigen's SparseLU factorises instead.
+find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse)
+find_library(UMFPACK_LIBRARY umfpack)
+find_library(SUITESPARSE_AMD_LIBRARY amd)
+find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig)
+if(UMFPACK_INCLUDE_DIR AND UMFPACK_LIBRARY AND SUITESPARSE_AMD_LIBRARY AND SUITESPARSE_CONFIG_LIBRARY)
+  message(STATUS "UMFPACK: ${UMFPACK_LIBRARY}")
+  set_source_files_properties(near_field.cpp PROPERTIES COMPILE_DEFINITIONS FASTWAKE_HAVE_UMFPACK)
+  target_include_directories(fastwake_solvers PRIVATE ${UMFPACK_INCLUDE_DIR})
+  target_link_libraries(fastwake_solvers PRIVATE ${UMFPACK_LIBRARY} ${SUITESPARSE_AMD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+else()
+  message(STATUS "UMFPACK not found (install libsuitesparse-dev): the near-field preconditioner uses Eigen's SparseLU")
+endif()
 
 add_executable(fastwake main.cpp)
 target_link_libraries(fastwake PRIVATE fastwake_solvers fastwake_warnings)

@@ -30,6 +30,11 @@ Configuration build_configuration(const CaseSpec& c) {
   };
   for (const SurfaceSpec& s : c.surfaces) {
     add_group(s.group);
+    if (s.generator == "sphere") {
+      cfg.surfaces.push_back(make_sphere(s.sphere, s.name, s.group));
+      cfg.frames.emplace_back();
+      continue;
+    }
     if (!s.is_rotor()) {
       cfg.surfaces.push_back(make_flat_plate(s.plate, s.name, s.group));
       cfg.frames.emplace_back();
@@ -140,6 +145,22 @@ AeroCoefficients wind_axes(const Coefficients& c, const Vec3& freestream) {
   return a;
 }
 
+LinearOptions resolved_linear(const CaseSpec& c) {
+  LinearOptions l;
+  l.kind = c.linear == "gmres" ? LinearSolverKind::Gmres : LinearSolverKind::Lu;
+  l.gmres.matvec = c.gmres_matvec == "fmm" ? GmresMatvec::Fast : GmresMatvec::Dense;
+  // The fast product is only as accurate as the evaluator: ask no more of GMRES than that.
+  l.gmres.tolerance = c.gmres_tolerance.value_or(
+      l.gmres.matvec == GmresMatvec::Fast && c.evaluator != "direct" ? std::max(1e-8, c.fmm_tolerance) : 1e-8);
+  l.gmres.restart = c.gmres_restart;
+  l.gmres.max_iterations = c.gmres_max_iterations;
+  l.gmres.preconditioner = c.gmres_preconditioner == "none" ? GmresPreconditioner::None : GmresPreconditioner::NearField;
+  l.gmres.near_radius = c.gmres_near_radius;
+  return l;
+}
+
+GmresOptions resolved_gmres(const CaseSpec& c) { return resolved_linear(c).gmres; }
+
 std::string describe_case(const CaseSpec& c) {
   const Configuration cfg = build_configuration(c);
   const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
@@ -161,8 +182,10 @@ std::string describe_case(const CaseSpec& c) {
     os << "  wake: free, root vortex " << (c.root_vortex ? "on" : "off") << ", shedding from step " << c.wake_start_step
        << ", " << (c.wake_max_rows > 0 ? "at most " + std::to_string(c.wake_max_rows) + " rows" : std::string("all rows kept"))
        << "\n";
-  } else {
+  } else if (std::any_of(cfg.surfaces.begin(), cfg.surfaces.end(), [](const Surface& s) { return s.lifting; })) {
     os << "  wake: flat, " << resolve_wake_length(c, cfg.surfaces, ref) << " long along the free stream\n";
+  } else {
+    os << "  wake: none (closed bodies only)\n";
   }
   int panels = 0;
   for (const Surface& s : cfg.surfaces) panels += s.mesh.num_panels();
@@ -173,6 +196,14 @@ std::string describe_case(const CaseSpec& c) {
          << ", c " << p.chord << ", collective " << p.collective_deg << " deg, twist " << p.twist_deg << " deg, precone "
          << p.precone_deg << " deg, " << s.rotor.omega << " rad/s " << (p.counter_clockwise ? "ccw" : "cw") << ", "
          << p.chordwise_panels << " x " << p.spanwise_panels << " panels per blade\n";
+    } else if (s.generator == "sphere") {
+      const SphereParams& p = s.sphere;
+      os << "  closed surface '" << s.name << "' (group '" << s.group << "'): sphere, radius " << p.radius << ", center "
+         << p.center.transpose() << ", "
+         << (p.mesh == SphereMesh::LatLong
+                 ? "lat-long " + std::to_string(p.latitude_panels) + " x " + std::to_string(p.longitude_panels)
+                 : "cube sphere 6 x " + std::to_string(p.cube_divisions) + "^2")
+         << ", " << p.num_panels() << " panels, no wake\n";
     } else {
       os << "  surface '" << s.name << "' (group '" << s.group << "'): " << s.generator << ", span " << s.plate.span
          << ", chord " << s.plate.chord << ", alpha " << s.plate.alpha_deg << " deg, " << s.plate.chordwise_panels
@@ -181,6 +212,12 @@ std::string describe_case(const CaseSpec& c) {
     }
   }
   os << "  " << panels << " bound panels in all\n";
+  if (c.linear == "gmres")
+    os << "  gmres: tolerance " << resolved_gmres(c).tolerance << ", restart " << c.gmres_restart << ", at most "
+       << c.gmres_max_iterations << " products, matvec " << c.gmres_matvec << ", preconditioner " << c.gmres_preconditioner
+       << (c.gmres_preconditioner == "near-field" ? " (radius " + std::to_string(c.gmres_near_radius) + " panel sizes)" : "")
+       << "\n";
+  if (c.probes.cols() > 0) os << "  " << c.probes.cols() << " velocity probes (probes.csv)\n";
   return os.str();
 }
 
@@ -199,6 +236,16 @@ nlohmann::json group_json(const GroupCoefficients& g) {
     j["CQ"] = g.CQ;
   }
   return j;
+}
+
+/// probes.csv: x,y,z,u,v,w, one row per probe (DESIGN.md contract).
+std::string probes_csv(const Points& x, const Points& u) {
+  std::string out = "x,y,z,u,v,w\n";
+  for (Eigen::Index i = 0; i < x.cols(); ++i) {
+    for (int k = 0; k < 3; ++k) out += csv_number(x(k, i)) + ",";
+    for (int k = 0; k < 3; ++k) out += csv_number(u(k, i)) + (k < 2 ? "," : "\n");
+  }
+  return out;
 }
 
 /// Removes the outputs of an earlier run so that nothing stale passes for a result of this one.
@@ -530,6 +577,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     so.evaluator = *evaluator_kind_from_string(c.evaluator);
     so.tree = tree_options(c);
     so.wake_length = resolve_wake_length(c, cfg.surfaces, ref);
+    so.linear = resolved_linear(c);
     SteadySolution sol = solve_steady(cfg.surfaces, c.freestream, so, ref);
     State st;
     st.surfaces = &sol.surfaces;
@@ -549,7 +597,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
       out.vtk(0, 0.0, st);
     }
     if (!sol.G.allFinite()) throw NumericalFault(0, "ring circulations are not finite (singular influence matrix?)");
-    if (!(sol.rcond > 1e-12))
+    if (c.linear == "lu" && !(sol.rcond > 1e-12))
       throw NumericalFault(0, "the influence matrix is singular to working precision (rcond estimate " +
                                   std::to_string(sol.rcond) + "): coincident or overlapping surfaces?");
     if (!sol.total.force.allFinite()) throw NumericalFault(0, "loads are not finite");
@@ -563,7 +611,35 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     extra["wake_segments"] = sol.system.num_wake_segments;
     extra["bound_segments"] = static_cast<int>(sol.system.segments.size()) - sol.system.num_wake_segments;
     extra["wake_length"] = so.wake_length;
-    extra["solver"] = {{"lattice", std::string(to_string(c.lattice))}, {"linear", c.linear}, {"rcond", sol.rcond}};
+    extra["solver"] = {{"lattice", std::string(to_string(c.lattice))}, {"linear", c.linear}};
+    if (c.linear == "lu") extra["solver"]["rcond"] = sol.rcond;
+    if (!sol.closed.empty()) extra["solver"]["pinned_rings"] = static_cast<int>(sol.closed.size());
+    if (c.linear == "gmres") {
+      const GmresOptions g = resolved_gmres(c);
+      const LinearSummary& L = sol.linear;
+      extra["solver"]["gmres"] = {{"tolerance", g.tolerance}, {"restart", g.restart}, {"max_iterations", g.max_iterations},
+                                  {"matvec", std::string(to_string(g.matvec))},
+                                  {"preconditioner", std::string(to_string(g.preconditioner))},
+                                  {"iterations", L.last_iterations}, {"residual", L.last_residual},
+                                  {"converged", L.converged}};
+      if (g.preconditioner == GmresPreconditioner::NearField) {
+        extra["solver"]["gmres"]["near_radius"] = g.near_radius;
+        extra["solver"]["gmres"]["near_field_nonzeros"] = L.near_field_nonzeros;
+        extra["solver"]["gmres"]["near_field_setup_s"] = L.setup_seconds;
+      }
+      if (!L.converged && !opt.quiet)
+        std::fprintf(stderr, "fastwake: warning: GMRES stopped after %d products at relative residual %.3e, above its tolerance %.1e\n",
+                     L.last_iterations, L.last_residual, g.tolerance);
+    }
+    if (c.probes.cols() > 0) {
+      ScopedTimer t(times, "output");
+      Segments segs;
+      sol.system.fill_segments(sol.G, so.core_radius, so.core_radius, segs);
+      Points u;
+      make_evaluator(so.evaluator, so.kernel, &so.tree)->induced_velocity(segs, c.probes, u);
+      u.colwise() += c.freestream;
+      write_file_atomic(opt.out_dir / "probes.csv", probes_csv(c.probes, u));
+    }
   } else {
     UnsteadyOptions uo;
     uo.placement = c.lattice;
@@ -663,6 +739,12 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
       } catch (const std::exception&) {
       }
       throw;
+    }
+    if (c.probes.cols() > 0) {
+      ScopedTimer t(solver.times(), "output");
+      Points u;
+      solver.velocity_at(c.probes, u);
+      write_file_atomic(opt.out_dir / "probes.csv", probes_csv(c.probes, u));
     }
     times = solver.times();
     report.wake_nodes = solver.wake_nodes();

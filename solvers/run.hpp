@@ -12,6 +12,7 @@
 #include "core/kinematics.hpp"
 #include "core/loads.hpp"
 #include "solvers/faults.hpp"
+#include "solvers/linear.hpp"
 
 namespace fastwake {
 
@@ -76,6 +77,10 @@ Vec3 lift_direction(const Vec3& freestream);
 
 /// Wind axes: drag along V∞, lift ⟂ V∞ in the plane of V∞ and z (lift = normalise(V∞ × ŷ)), side = lift × drag.
 AeroCoefficients wind_axes(const Coefficients& c, const Vec3& freestream);
+
+/// The linear-solver options of a case (solver.linear, [solver.gmres] with defaults resolved).
+LinearOptions resolved_linear(const CaseSpec& c);
+GmresOptions resolved_gmres(const CaseSpec& c);
 
 /// A text description of what the case would run (for `fastwake check`).
 std::string describe_case(const CaseSpec& c);

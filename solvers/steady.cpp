@@ -1,8 +1,32 @@
 #include "solvers/steady.hpp"
 
+#include <chrono>
+#include <limits>
 #include <stdexcept>
 
+#include "solvers/near_field.hpp"
+
 namespace fastwake {
+
+namespace {
+
+/// The near-field preconditioner over all bound rings of `sys`.
+std::unique_ptr<NearFieldPreconditioner> near_field(const SteadyOptions& opt, const std::vector<Lattice>& lattices,
+                                                    const VortexSystem& sys, const Points& cps, const Points& normals) {
+  const int nb = sys.num_bound_rings;
+  Quads rings(4, nb);
+  double area = 0;
+  for (size_t s = 0; s < lattices.size(); ++s) {
+    rings.middleCols(sys.bound_offset[s], lattices[s].num_rings()) =
+        lattices[s].rings.array() + sys.lattice_node_offset[s];
+    area += lattices[s].areas.sum();
+  }
+  const double h = std::sqrt(area / std::max(1, nb));
+  return std::make_unique<NearFieldPreconditioner>(opt.kernel, sys.nodes, rings, cps, normals, opt.core_radius,
+                                                   opt.linear.gmres.near_radius * h);
+}
+
+}  // namespace
 
 SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestream, const SteadyOptions& opt,
                             const ReferenceValues& ref) {
@@ -13,7 +37,8 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   {
     ScopedTimer t(sol.times, "assemble");
     for (const Surface& s : sol.surfaces) {
-      sol.lattices.push_back(build_lattice(s, opt.placement));
+      // Closed surfaces have no chordwise structure: rings on the mesh, control points at centroids.
+      sol.lattices.push_back(build_lattice(s, s.closed ? LatticePlacement::MeshCoincident : opt.placement));
       sol.wakes.push_back(s.lifting && !s.trailing_edge.empty() ? flat_wake(sol.lattices.back(), freestream, opt.wake_length)
                                                                 : WakeStrip{});
     }
@@ -21,6 +46,8 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   }
   const VortexSystem& sys = sol.system;
   const int nb = sys.num_bound_rings;
+  for (size_t s = 0; s < ns; ++s)
+    if (sol.surfaces[s].closed) sol.closed.push_back({sys.bound_offset[s], sol.lattices[s].num_rings()});
 
   // Columns: bound ring g → g; wake ring (0, k) of surface s → the bound ring it leaves from.
   std::vector<int> col(static_cast<size_t>(sys.num_rings), -1);
@@ -34,40 +61,89 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   }
 
   Points cps(3, nb), normals(3, nb);
+  Eigen::VectorXd areas(nb);
   for (size_t s = 0; s < ns; ++s) {
     cps.middleCols(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].control_points;
     normals.middleCols(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].normals;
+    areas.segment(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].areas;
   }
 
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nb, nb);
+  auto eval = make_evaluator(opt.evaluator, opt.kernel, &opt.tree);
+  const bool gmres = opt.linear.kind == LinearSolverKind::Gmres;
+  const bool dense = !gmres || opt.linear.gmres.matvec == GmresMatvec::Dense;
+  Eigen::MatrixXd A;
   Eigen::VectorXd rhs(nb);
   {
     ScopedTimer t(sol.times, "assemble");
-    assemble_influence(opt.kernel, sys, col, cps, normals, opt.core_radius, opt.core_radius, A);
+    if (dense) {
+      A = Eigen::MatrixXd::Zero(nb, nb);
+      assemble_influence(opt.kernel, sys, col, cps, normals, opt.core_radius, opt.core_radius, A);
+    }
     // Fixed surfaces: V_cp = 0, so a·G = −V∞·n.
     for (int i = 0; i < nb; ++i) rhs(i) = -freestream.dot(normals.col(i));
   }
-  DenseLU lu;
-  {
+  Eigen::VectorXd Gb;
+  if (!gmres) {
     ScopedTimer t(sol.times, "solve");
+    pin_closed_rows(sol.closed, A, &rhs);
+    DenseLU lu;
     lu.factorize(A);
     sol.rcond = lu.rcond();
-    const Eigen::VectorXd Gb = lu.solve(rhs);
-    sol.G.resize(sys.num_rings);
-    for (int r = 0; r < sys.num_rings; ++r) sol.G(r) = Gb(col[static_cast<size_t>(r)]);
+    Gb = lu.solve(rhs);
+    sol.linear.solves = 1;
+    sol.linear.factorizations = 1;
+  } else {
+    ScopedTimer t(sol.times, "solve");
+    sol.rcond = std::numeric_limits<double>::quiet_NaN();
+    std::unique_ptr<LinearOperator> op;
+    if (dense) op = std::make_unique<DenseOperator>(A);
+    else op = std::make_unique<InfluenceOperator>(*eval, sys, col, cps, normals, opt.core_radius, opt.core_radius);
+    std::unique_ptr<NearFieldPreconditioner> pre;
+    if (opt.linear.gmres.preconditioner == GmresPreconditioner::NearField) {
+      const auto t0 = std::chrono::steady_clock::now();
+      pre = near_field(opt, sol.lattices, sys, cps, normals);
+      sol.linear.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      sol.linear.factorizations = 1;
+      sol.linear.near_field_nonzeros = pre->nonzeros();
+    }
+    Gmres solver(nb, opt.linear.gmres.restart);
+    Gb = Eigen::VectorXd::Zero(nb);
+    auto project = [](void* blocks, Eigen::VectorXd& v) {
+      remove_closed_means(*static_cast<const std::vector<ClosedBlock>*>(blocks), v);
+    };
+    const Gmres::Result r = solver.solve(*op, pre.get(), rhs, Gb, opt.linear.gmres.tolerance,
+                                         opt.linear.gmres.max_iterations, project, &sol.closed);
+    sol.linear.solves = 1;
+    sol.linear.last_iterations = sol.linear.total_iterations = sol.linear.max_iterations_used = r.iterations;
+    sol.linear.last_residual = sol.linear.max_residual = r.residual;
+    sol.linear.converged = r.converged;
   }
+  sol.G.resize(sys.num_rings);
+  for (int r = 0; r < sys.num_rings; ++r) sol.G(r) = Gb(col[static_cast<size_t>(r)]);
   {
     ScopedTimer t(sol.times, "loads");
     Segments segs;
     sys.fill_segments(sol.G, opt.core_radius, opt.core_radius, segs);
-    auto eval = make_evaluator(opt.evaluator, opt.kernel, &opt.tree);
     Points induced;
     eval->induced_velocity(segs, cps, induced);
     sol.mean_velocity = induced.colwise() + freestream;
-    Eigen::VectorXd areas(nb);
-    for (size_t s = 0; s < ns; ++s) areas.segment(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].areas;
     // Fixed surfaces: V_m − V_cp = V_m.
     sol.panel_loads = pressure_jump_loads(sys, sol.G, normals, areas, cps, sol.mean_velocity, Eigen::VectorXd(), ref);
+    sol.closed_flow.resize(ns);
+    const double q = ref.dynamic_pressure();
+    for (size_t s = 0; s < ns; ++s) {
+      if (!sol.surfaces[s].closed) continue;
+      const int o = sys.bound_offset[s], n = sol.lattices[s].num_rings();
+      sol.closed_flow[s] = closed_surface_flow(sol.lattices[s], sol.G.segment(o, n), sol.mean_velocity.middleCols(o, n),
+                                               freestream.replicate(1, n), ref.velocity);
+      for (int k = 0; k < n; ++k) {
+        const int i = o + k;
+        const Vec3 f = -q * sol.closed_flow[s].cp(k) * areas(i) * Vec3(normals.col(i));
+        sol.panel_loads.force.col(i) = f;
+        sol.panel_loads.moment.col(i) = Vec3(cps.col(i)).cross(f);
+        sol.panel_loads.dcp(i) = sol.closed_flow[s].cp(k);
+      }
+    }
     for (size_t s = 0; s < ns; ++s) {
       sol.surface_loads.push_back(
           integrate_loads(sol.panel_loads, sys.bound_offset[s], sol.lattices[s].num_rings(), ref.point));

@@ -5,12 +5,14 @@
 // trailing-edge ring they leave from, so they enter the influence matrix in that ring's column.
 #include <vector>
 
+#include "core/closed_body.hpp"
 #include "core/loads.hpp"
 #include "core/surface.hpp"
 #include "core/wake.hpp"
 #include "fmm/evaluator.hpp"
 #include "fmm/treecode.hpp"
 #include "solvers/influence.hpp"
+#include "solvers/linear.hpp"
 #include "solvers/timing.hpp"
 
 namespace fastwake {
@@ -22,6 +24,7 @@ struct SteadyOptions {
   EvaluatorKind evaluator = EvaluatorKind::Direct;
   TreecodeOptions tree;      ///< accuracy of the treecode evaluator
   double wake_length = 0.0;  ///< > 0
+  LinearOptions linear;      ///< lu (pinned on closed surfaces) or gmres
 };
 
 struct SteadySolution {
@@ -34,7 +37,12 @@ struct SteadySolution {
   PanelLoads panel_loads;                   ///< every bound panel (global bound order)
   std::vector<ForceMoment> surface_loads;   ///< per surface, moments about ref.point
   ForceMoment total;
-  double rcond = 0.0;                       ///< reciprocal condition estimate of the influence matrix
+  double rcond = 0.0;                       ///< reciprocal condition estimate of the influence matrix (lu; NaN for gmres)
+  LinearSummary linear;                     ///< how the linear solve went
+  std::vector<ClosedBlock> closed;          ///< the closed surfaces' rings (global bound order)
+  /// Exterior surface velocity and Cp of every surface (empty for lifting surfaces). Closed
+  /// panels' loads are −q·Cp·A·n (acting at the control point) and their dcp holds Cp.
+  std::vector<ClosedSurfaceFlow> closed_flow;
   PhaseTimes times;
 
   Eigen::VectorXd bound_circulation(size_t s) const {

@@ -134,6 +134,16 @@ void UnsteadySolver::wake_velocity(Points& u) {
   if (!u.allFinite()) throw NumericalFault(step_ + 1, "wake node velocities became non-finite");
 }
 
+void UnsteadySolver::velocity_at(const Points& x, Points& u) {
+  std::vector<Eigen::VectorXd> bound;
+  for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
+  const Eigen::VectorXd G = gather_circulations(system_, bound, wakes_);
+  Segments segs;
+  system_.fill_segments(G, opt_.rc_bound, opt_.rc_wake, segs);
+  evaluator_->induced_velocity(segs, x, u);
+  u.colwise() += freestream_;
+}
+
 void UnsteadySolver::verify(const Points& x, const Points& u) {
   // Error watch: the fast evaluator against direct summation on a fixed, seeded sample of wake nodes.
   verify_now_ = false;

@@ -402,7 +402,7 @@ TEST_F(CaseFile, BadChoiceListsTheAllowedValuesAndSuggests) {
   EXPECT_HAS(m, ("did you mean 'quarter-chord'"));
   EXPECT_HAS(error_of(write("spacing.toml", kWing + "spanwise_spacing = \"cos\"\n")),
               ("'surface[0].spanwise_spacing': expected one of \"uniform\", \"cosine\""));
-  EXPECT_HAS(error_of(write("gen.toml", kWing + "generator = \"sphere\"\n")),
+  EXPECT_HAS(error_of(write("gen.toml", kWing + "generator = \"ellipsoid\"\n")),
               ("'surface[0].generator': expected one of \"flat-plate\""));
   EXPECT_HAS(error_of(write("type.toml", replace_line(kWing, 3, "type = \"transient\""))),
               ("'simulation.type': expected one of \"steady\", \"unsteady\""));

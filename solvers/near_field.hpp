@@ -1,0 +1,31 @@
+#pragma once
+// Near-field preconditioner for GMRES: the influence entries A(i, j) of the rings j whose control
+// points lie within `radius` of control point i (neighbours from core/point_search), as a sparse
+// matrix factorised once by SuiteSparse UMFPACK (Eigen's UmfPackSupport; Eigen's SparseLU when
+// FastWake is built without SuiteSparse). The only unit that includes SuiteSparse.
+#include <memory>
+#include <string_view>
+
+#include "core/vortex.hpp"
+#include "solvers/linear.hpp"
+
+namespace fastwake {
+
+class NearFieldPreconditioner final : public Preconditioner {
+ public:
+  /// rings: 4×P ring corners (indices into `nodes`; a triangle repeats its last node), one ring
+  /// per control point, unit circulation each; rc: core radius of the bound segments.
+  NearFieldPreconditioner(const SegmentKernel& kernel, const Points& nodes, const Quads& rings,
+                          const Points& control_points, const Points& normals, double rc, double radius);
+  ~NearFieldPreconditioner() override;
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) override;
+  int nonzeros() const;
+  /// "umfpack" or "eigen-sparselu".
+  static std::string_view factorization();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fastwake

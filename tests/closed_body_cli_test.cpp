@@ -1,0 +1,182 @@
+// Closed-body cases through the `fastwake` command (issue 5): the sphere case with both linear
+// solvers, its probes against potential flow, and the input errors of the closed-body and probe keys.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+#define EXPECT_HAS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text:     " << (text) << "\nexpected: ... " << (part) << " ...\n"
+
+namespace {
+
+const fs::path kSphere = fs::path(FASTWAKE_SOURCE_DIR) / "cases" / "sphere" / "sphere.toml";
+// 512 panels: each run well under a second.
+const std::string kSmall = " --set surface.0.latitude_panels=16 --set surface.0.longitude_panels=32 --set output.vtk=false";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string err;
+};
+
+class ClosedCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("fastwake_closed_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  Result fastwake(const std::string& args) const {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = std::string("'") + FASTWAKE_EXE + "' " + args + " >/dev/null 2>'" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(err)};
+  }
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  /// probes.csv as a 6×M matrix (x, y, z, u, v, w).
+  static Eigen::MatrixXd probes(const fs::path& dir) {
+    std::ifstream in(dir / "probes.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "x,y,z,u,v,w");
+    std::vector<double> v;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      for (std::string f; std::getline(ss, f, ',');) v.push_back(std::stod(f));
+    }
+    return Eigen::Map<Eigen::MatrixXd>(v.data(), 6, static_cast<Eigen::Index>(v.size() / 6));
+  }
+  fs::path dir_;
+};
+
+/// Potential flow past a sphere of radius 1 at the origin, V∞ = (1, 0, 0): V∞ plus a doublet,
+/// u = x̂ + ½(x̂/r³ − 3x r⃗/r⁵).
+Eigen::Vector3d sphere_flow(const Eigen::Vector3d& p) {
+  const double r = p.norm();
+  return Eigen::Vector3d::UnitX() + 0.5 * (Eigen::Vector3d::UnitX() / std::pow(r, 3) - 3.0 * p.x() * p / std::pow(r, 5));
+}
+
+// The sphere case with 512 panels, with the pinned LU and with GMRES. Probes on the circle
+// r = 1.5 against the analytic flow: measured maximum error 0.0042 V∞ (with the case file's
+// 2048 panels: 0.0023, first order); the two solvers' probe velocities agree to 1e-12.
+TEST_F(ClosedCli, SphereCaseWithBothSolversAndProbes) {
+  const Result lu = fastwake("run '" + kSphere.string() + "' --quiet --out '" + (dir_ / "lu").string() + "'" + kSmall);
+  ASSERT_EQ(lu.code, 0) << lu.err;
+  const Result gm = fastwake("run '" + kSphere.string() + "' --quiet --out '" + (dir_ / "gmres").string() + "'" + kSmall +
+                             " --set solver.linear=gmres");
+  ASSERT_EQ(gm.code, 0) << gm.err;
+  const auto s_lu = nlohmann::json::parse(slurp(dir_ / "lu" / "summary.json"));
+  const auto s_gm = nlohmann::json::parse(slurp(dir_ / "gmres" / "summary.json"));
+  EXPECT_EQ(s_lu["solver"]["linear"], "lu");
+  EXPECT_EQ(s_lu["solver"]["pinned_rings"], 1);
+  EXPECT_GT(s_lu["solver"]["rcond"].get<double>(), 1e-6);
+  EXPECT_EQ(s_gm["solver"]["linear"], "gmres");
+  EXPECT_TRUE(s_gm["solver"]["gmres"]["converged"].get<bool>());
+  EXPECT_LE(s_gm["solver"]["gmres"]["residual"].get<double>(), 1e-10);
+  EXPECT_GT(s_gm["solver"]["gmres"]["iterations"].get<int>(), 0);
+  EXPECT_LT(s_gm["solver"]["gmres"]["iterations"].get<int>(), 40);
+  EXPECT_GT(s_gm["solver"]["gmres"]["near_field_nonzeros"].get<int>(), 512);
+  // d'Alembert.
+  EXPECT_LT(std::abs(s_lu["coefficients"]["final"]["total"]["CD"].get<double>()), 1e-10);
+
+  const Eigen::MatrixXd a = probes(dir_ / "lu"), b = probes(dir_ / "gmres");
+  ASSERT_EQ(a.cols(), 72);
+  ASSERT_EQ(b.cols(), 72);
+  double worst = 0;
+  for (Eigen::Index i = 0; i < a.cols(); ++i) {
+    const Eigen::Vector3d x = a.col(i).head<3>();
+    EXPECT_NEAR(x.norm(), 1.5, 1e-9);
+    EXPECT_NEAR(x.y(), 0.0, 1e-12) << "probes lie in the x-z plane";
+    worst = std::max(worst, (Eigen::Vector3d(a.col(i).tail<3>()) - sphere_flow(x)).norm());
+  }
+  EXPECT_LT(worst, 0.008) << "largest probe velocity error against potential flow";
+  EXPECT_GT(worst, 1e-4) << "a discrete lattice cannot be exact: is the analytic flow compared with itself?";
+  EXPECT_LT((a.bottomRows(3) - b.bottomRows(3)).norm() / a.bottomRows(3).norm(), 1e-8);
+}
+
+TEST_F(ClosedCli, ProbeListLineAndPlane) {
+  const fs::path f = write("p.toml", slurp(kSphere).substr(0, slurp(kSphere).find("[output.probes]")) +
+                                         "probes = [[3, 0, 0], [0, 0, 3]]\n" + slurp(kSphere).substr(slurp(kSphere).find("[[surface]]")));
+  ASSERT_EQ(fastwake("run '" + f.string() + "' --quiet --out '" + (dir_ / "list").string() + "'" + kSmall).code, 0);
+  const Eigen::MatrixXd p = probes(dir_ / "list");
+  ASSERT_EQ(p.cols(), 2);
+  EXPECT_NEAR(p(3, 0), sphere_flow(Eigen::Vector3d(3, 0, 0)).x(), 2e-3);
+  EXPECT_NEAR(p(3, 1), sphere_flow(Eigen::Vector3d(0, 0, 3)).x(), 2e-3);
+  const std::string sets =
+      "[[output.probes]]\ntype = \"line\"\nstart = [2, 0, 0]\nend = [4, 0, 0]\npoints = 3\n"
+      "[[output.probes]]\ntype = \"plane\"\norigin = [-3, -3, 2]\nu = [6, 0, 0]\nv = [0, 6, 0]\npoints = [4, 5]\n";
+  const fs::path g = write("q.toml", slurp(kSphere).substr(0, slurp(kSphere).find("[output.probes]")) + sets +
+                                         slurp(kSphere).substr(slurp(kSphere).find("[[surface]]")));
+  ASSERT_EQ(fastwake("run '" + g.string() + "' --quiet --out '" + (dir_ / "sets").string() + "'" + kSmall).code, 0);
+  const Eigen::MatrixXd q = probes(dir_ / "sets");
+  ASSERT_EQ(q.cols(), 3 + 20);
+  EXPECT_DOUBLE_EQ(q(0, 1), 3.0);
+  EXPECT_DOUBLE_EQ(q(0, 3), -3.0);
+  EXPECT_DOUBLE_EQ(q(0, 6), 3.0);
+  EXPECT_DOUBLE_EQ(q(1, 22), 3.0);
+  for (Eigen::Index i = 0; i < q.cols(); ++i)
+    EXPECT_LT((Eigen::Vector3d(q.col(i).tail<3>()) - sphere_flow(q.col(i).head<3>())).norm(), 4e-3) << "probe " << i;
+}
+
+TEST_F(ClosedCli, BadClosedBodyAndProbeInputIsExitCode2) {
+  const std::string s = slurp(kSphere);
+  struct Bad {
+    std::string set, expect;
+  };
+  const std::vector<Bad> bad = {
+      {"--set surface.0.closed=false", "key 'surface[0].closed': a sphere is a closed body"},
+      {"--set surface.0.mesh=cube-sphere", "key 'surface[0].latitude_panels': belongs to mesh = \"lat-long\""},
+      {"--set solver.gmres.matvec=fast", "key 'solver.gmres.matvec': expected one of \"dense\", \"fmm\""},
+      {"--set solver.gmres.preconditioner=ilu", "key 'solver.gmres.preconditioner': expected one of"},
+      {"--set solver.gmres.tolerance=0", "key 'solver.gmres.tolerance': expected a relative residual"},
+      {"--set output.probes.radius=-1", "key 'output.probes.radius': expected a positive radius"},
+      {"--set output.probes.type=cube", "key 'output.probes.type': expected one of \"points\""},
+      {"--set output.probes=[[1,2]]", "key 'output.points': expected an array of points"},
+  };
+  for (const Bad& b : bad) {
+    const Result r = fastwake("check '" + kSphere.string() + "' " + b.set);
+    EXPECT_EQ(r.code, 2) << b.set << "\n" << r.err;
+    EXPECT_HAS(r.err, b.expect);
+  }
+  // closed = true on a lifting surface, with file and line.
+  const fs::path wing = write("w.toml", "[[surface]]\nspan = 4.0\nchord = 1.0\nclosed = true\n");
+  const Result r = fastwake("check '" + wing.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_HAS(r.err, wing.string() + ":4: key 'surface[0].closed': generator \"flat-plate\" makes an open (lifting) surface");
+  // GMRES is for steady cases in this version.
+  const fs::path un = write("u.toml", "[simulation]\ntype = \"unsteady\"\nsteps = 2\ndt = 0.1\n[solver]\nlinear = \"gmres\"\n"
+                                      "[[surface]]\nspan = 4.0\nchord = 1.0\n");
+  const Result u = fastwake("check '" + un.string() + "'");
+  EXPECT_EQ(u.code, 2);
+  EXPECT_HAS(u.err, "key 'solver.linear'");
+}
+
+}  // namespace
