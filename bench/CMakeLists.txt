@@ -6,3 +6,6 @@ target_link_libraries(evaluator_sweep PRIVATE fastwake_fmm nlohmann_json::nlohma
 
 add_executable(fma_peak fma_peak.cpp)
 target_link_libraries(fma_peak PRIVATE benchmark::benchmark OpenMP::OpenMP_CXX fastwake_warnings)
+
+add_executable(closed_body closed_body.cpp)
+target_link_libraries(closed_body PRIVATE fastwake_solvers nlohmann_json::nlohmann_json fastwake_warnings)

@@ -8,6 +8,7 @@ add_library(fastwake_core
   generators.cpp
   closed_body.cpp
   point_search.cpp
+  mesh_io.cpp
   kinematics.cpp
   case.cpp
   writers.cpp

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "core/mesh_io.hpp"
+
 namespace fastwake {
 
 size_t edit_distance(const std::string& a, const std::string& b) {
@@ -503,28 +505,98 @@ void read_sphere(Reader& r, const toml::table& t, SphereParams& p) {
   p.cube_divisions = static_cast<int>(r.integer("cube_divisions", 18, 1, 2000));
 }
 
+BodyEnd read_body_end(Reader& r, std::string_view key, BodyEnd def) {
+  static const char* names[] = {"elliptic", "ogive", "cone"};
+  const std::string v = r.choice(key, names[static_cast<int>(def)], {"elliptic", "ogive", "cone"});
+  return v == "elliptic" ? BodyEnd::Elliptic : v == "ogive" ? BodyEnd::Ogive : BodyEnd::Cone;
+}
+
+void read_fuselage(Reader& r, const toml::table& t, FuselageParams& p) {
+  p.length = r.number("length", std::nullopt, positive, "a positive length");
+  p.max_diameter = r.number("max_diameter", std::nullopt, positive, "a positive length");
+  p.nose_length = r.number("nose_length", 0.25 * p.length, positive, "a positive length");
+  p.tail_length = r.number("tail_length", 0.35 * p.length, positive, "a positive length");
+  if (std::isfinite(p.length) && p.nose_length + p.tail_length > p.length)
+    r.fail(t.get("tail_length") ? t.get("tail_length") : t.get("nose_length"), t.get("tail_length") ? "tail_length" : "nose_length",
+           "nose_length + tail_length (" + std::to_string(p.nose_length + p.tail_length) + ") exceed the length (" +
+               std::to_string(p.length) + ")");
+  p.nose = read_body_end(r, "nose_shape", BodyEnd::Elliptic);
+  p.tail = read_body_end(r, "tail_shape", BodyEnd::Ogive);
+  p.height_ratio = r.number("height_ratio", 1.0, [](double v) { return v > 0 && v <= 100; }, "a ratio in (0, 100]");
+  p.axial_panels = static_cast<int>(r.integer("axial_panels", 40, 2, 100000));
+  p.circumferential_panels = static_cast<int>(r.integer("circumferential_panels", 24, 3, 100000));
+  p.origin = r.vec3("origin", Vec3::Zero());
+}
+
+void read_mesh_file(Reader& r, const toml::table& t, const Context& ctx, SurfaceSpec& s) {
+  const std::string f = r.string("file", std::nullopt);
+  const double scale = r.number("scale", 1.0, positive, "a positive scale factor");
+  const Vec3 translate = r.vec3("translate", Vec3::Zero());
+  const std::optional<double> tol = r.optional_number("merge_tolerance", non_negative, "a non-negative length");
+  const bool flip = r.boolean("flip_normals", false);
+  if (f.empty()) return;  // missing: reported by finish()
+  std::filesystem::path path(f);
+  if (path.is_relative()) path = std::filesystem::path(ctx.file).parent_path() / path;
+  s.mesh_file = path.string();
+  // First pass with a tolerance relative to the mesh's size (the size is known only after reading).
+  ObjImport in;
+  try {
+    in = read_obj(path, 0.0);
+    Mesh& m = in.mesh;
+    const double size = (m.nodes.rowwise().maxCoeff() - m.nodes.rowwise().minCoeff()).norm();
+    in = read_obj(path, tol.value_or(1e-6 * size) / scale);
+  } catch (const MeshFileError& e) {
+    r.fail(t.get("file"), "file", e.what());
+  }
+  s.imported = std::move(in.mesh);
+  s.imported.nodes = (scale * s.imported.nodes).colwise() + translate;
+  if (flip)
+    for (int i = 0; i < s.imported.num_panels(); ++i) {
+      const Eigen::Vector4i q = s.imported.panels.col(i);
+      s.imported.panels.col(i) = q(2) == q(3) ? Eigen::Vector4i(q(0), q(2), q(1), q(1)) : Eigen::Vector4i(q.reverse());
+    }
+  try {
+    s.imported.validate();
+  } catch (const std::invalid_argument& e) {
+    r.fail(t.get("file"), "file", s.mesh_file + ": " + e.what());
+  }
+}
+
+/// The mesh of a closed surface, for the closed-surface check.
+Mesh closed_mesh_of(const SurfaceSpec& s) {
+  if (s.generator == "sphere") return make_sphere(s.sphere, s.name, s.group).mesh;
+  if (s.generator == "fuselage") return make_fuselage(s.fuselage, s.name, s.group).mesh;
+  return s.imported;
+}
+
 SurfaceSpec read_surface(const toml::table& t, size_t index, const Context& ctx) {
   Reader r(t, indexed("surface", index), ctx, line_of(t));
   SurfaceSpec s;
   s.name = r.string("name", "surface" + std::to_string(index));
   s.group = r.string("group", s.name);
-  s.generator = r.choice("generator", "flat-plate", {"flat-plate", "rotor", "sphere"});
-  const bool closed_generator = s.generator == "sphere";
+  s.generator = r.choice("generator", "flat-plate", {"flat-plate", "rotor", "sphere", "fuselage", "mesh"});
+  const bool closed_generator = s.generator == "sphere" || s.generator == "fuselage" || s.generator == "mesh";
   s.closed = r.boolean("closed", closed_generator);
   if (s.closed != closed_generator)
     r.fail(t.get("closed"), "closed",
-           closed_generator ? "a " + s.generator + " is a closed body; leave out closed or set it to true"
+           s.generator == "mesh" ? std::string("imported meshes are closed bodies in this version (a lifting surface needs a "
+                                               "trailing edge); leave out closed or set it to true")
+           : closed_generator ? "a " + s.generator + " is a closed body; leave out closed or set it to true"
                             : "generator \"" + s.generator + "\" makes an open (lifting) surface; closed = true needs a "
                               "closed body (generator = \"sphere\")");
   if (s.is_rotor()) read_rotor(r, t, s.rotor);
   else if (s.generator == "sphere") read_sphere(r, t, s.sphere);
+  else if (s.generator == "fuselage") read_fuselage(r, t, s.fuselage);
+  else if (s.generator == "mesh") read_mesh_file(r, t, ctx, s);
   else read_flat_plate(r, s.plate);
   r.finish();
   if (s.closed) {
     // The check every closed mesh passes: consistent outward normals, no holes (thesis §4.4).
-    const Mesh m = make_sphere(s.sphere, s.name, s.group).mesh;
-    const std::string problem = check_closed_mesh(m).problem();
-    if (!problem.empty()) r.fail(nullptr, "generator", "closed surface '" + s.name + "': " + problem);
+    const std::string problem = check_closed_mesh(closed_mesh_of(s)).problem();
+    const bool file = s.generator == "mesh";
+    if (!problem.empty())
+      r.fail(file ? t.get("file") : t.get("generator"), file ? "file" : "generator",
+             "closed surface '" + s.name + "'" + (file ? " (" + s.mesh_file + ")" : std::string()) + ": " + problem);
   }
   return s;
 }

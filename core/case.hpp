@@ -37,10 +37,13 @@ struct RotorSpec {
 struct SurfaceSpec {
   std::string name;
   std::string group;
-  std::string generator;  ///< "flat-plate", "rotor", "sphere"
+  std::string generator;  ///< "flat-plate", "rotor", "sphere", "fuselage", "mesh"
   FlatPlateParams plate;
   RotorSpec rotor;
   SphereParams sphere;
+  FuselageParams fuselage;
+  Mesh imported;          ///< generator = "mesh": the mesh read from `mesh_file` (scaled, translated, merged)
+  std::string mesh_file;  ///< as resolved (relative to the case file's folder)
   bool closed = false;    ///< a closed body (implied by the closed generators)
   bool is_rotor() const { return generator == "rotor"; }
 };

@@ -1,5 +1,6 @@
 #include "core/closed_body.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -89,6 +90,75 @@ Surface make_sphere(const SphereParams& p, std::string name, std::string group) 
     m.panels.resize(4, static_cast<Eigen::Index>(quads.size()));
     for (size_t i = 0; i < quads.size(); ++i) m.panels.col(static_cast<Eigen::Index>(i)) = quads[i];
   }
+  return s;
+}
+
+namespace {
+
+/// r/R of a body end at t ∈ [0, 1] (0: tip, 1: the cylinder), end length a, radius R.
+double end_radius(BodyEnd e, double t, double a, double R) {
+  t = std::clamp(t, 0.0, 1.0);
+  switch (e) {
+    case BodyEnd::Elliptic: return std::sqrt(std::max(0.0, 1.0 - (1.0 - t) * (1.0 - t)));
+    case BodyEnd::Cone: return t;
+    case BodyEnd::Ogive: {
+      // Tangent ogive: a circular arc of radius ρ = (R² + a²)/(2R) tangent to the cylinder.
+      const double rho = (R * R + a * a) / (2.0 * R);
+      const double x = (1.0 - t) * a;  // distance from the cylinder junction
+      return (std::sqrt(std::max(0.0, rho * rho - x * x)) + R - rho) / R;
+    }
+  }
+  return 1.0;
+}
+
+}  // namespace
+
+std::string FuselageParams::validate() const {
+  if (!(length > 0) || !(max_diameter > 0)) return "length and max_diameter must be positive";
+  if (!(nose_length > 0) || !(tail_length > 0) || nose_length + tail_length > length * (1 + 1e-12))
+    return "nose_length and tail_length must be positive and together at most the length";
+  if (!(height_ratio > 0)) return "height_ratio must be positive";
+  if (axial_panels < 2 || circumferential_panels < 3) return "needs >= 2 axial and >= 3 circumferential panels";
+  return {};
+}
+
+Surface make_fuselage(const FuselageParams& p, std::string name, std::string group) {
+  if (const std::string e = p.validate(); !e.empty()) throw std::invalid_argument("fuselage: " + e);
+  Surface s = closed_surface(std::move(name), std::move(group), 0.5 * p.length);
+  s.chord = p.length;
+  const int na = p.axial_panels, nc = p.circumferential_panels;
+  const double R = 0.5 * p.max_diameter;
+  Mesh& m = s.mesh;
+  m.nodes.resize(3, 2 + (na - 1) * nc);
+  auto ring = [nc](int i, int j) { return 1 + (i - 1) * nc + (j % nc); };
+  const int tail = 1 + (na - 1) * nc;
+  m.nodes.col(0) = p.origin;
+  m.nodes.col(tail) = p.origin + Vec3(p.length, 0, 0);
+  for (int i = 1; i < na; ++i) {
+    const double x = p.length * 0.5 * (1.0 - std::cos(kPi * i / na));
+    double r = R;
+    if (x < p.nose_length) r = R * end_radius(p.nose, x / p.nose_length, p.nose_length, R);
+    else if (x > p.length - p.tail_length) r = R * end_radius(p.tail, (p.length - x) / p.tail_length, p.tail_length, R);
+    for (int j = 0; j < nc; ++j) {
+      const double ph = 2.0 * kPi * j / nc;
+      m.nodes.col(ring(i, j)) = p.origin + Vec3(x, r * std::cos(ph), p.height_ratio * r * std::sin(ph));
+    }
+  }
+  // Around the +x axis: (i, j) → (i, j+1) → (i+1, j+1) → (i+1, j) has the normal
+  // e_φ × e_x = e_r, outwards. The tip panels are triangles (the last node repeated).
+  m.panels.resize(4, na * nc);
+  int k = 0;
+  for (int j = 0; j < nc; ++j) m.panels.col(k++) << ring(1, j), 0, ring(1, j + 1), ring(1, j + 1);
+  for (int i = 1; i + 1 < na; ++i)
+    for (int j = 0; j < nc; ++j) m.panels.col(k++) << ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j);
+  for (int j = 0; j < nc; ++j) m.panels.col(k++) << ring(na - 1, j), ring(na - 1, j + 1), tail, tail;
+  return s;
+}
+
+Surface make_closed_surface(Mesh mesh, std::string name, std::string group) {
+  const double size = mesh.num_nodes() > 0 ? (mesh.nodes.rowwise().maxCoeff() - mesh.nodes.rowwise().minCoeff()).norm() : 1.0;
+  Surface s = closed_surface(std::move(name), std::move(group), 0.5 * size);
+  s.mesh = std::move(mesh);
   return s;
 }
 

@@ -35,6 +35,35 @@ struct SphereParams {
 /// A closed, non-lifting Surface with outward normals.
 Surface make_sphere(const SphereParams& p, std::string name, std::string group);
 
+enum class BodyEnd { Elliptic, Ogive, Cone };
+
+/// A body of revolution along +x (optionally with elliptical cross-sections): the nose tip at
+/// `origin`, the tail tip at origin + length·x̂. Radius r(x): the nose over its first
+/// nose_length, a cylinder of radius ½·max_diameter, the tail over the last tail_length, each
+/// end elliptic (r = R√(1 − (1 − t)²)), tangent ogive or conical (t: 0 at the tip, 1 where the
+/// end meets the cylinder). Cross-sections: y semi-axis r, z semi-axis height_ratio·r.
+/// `axial_panels` from tip to tip (cosine-spaced: clustered at both tips), `circumferential_panels`
+/// around; the panels at the tips are triangles.
+struct FuselageParams {
+  double length = 4.0;
+  double max_diameter = 0.5;
+  double nose_length = 1.0;
+  double tail_length = 1.5;
+  BodyEnd nose = BodyEnd::Elliptic;
+  BodyEnd tail = BodyEnd::Ogive;
+  double height_ratio = 1.0;
+  int axial_panels = 40;
+  int circumferential_panels = 24;
+  Vec3 origin = Vec3::Zero();
+  int num_panels() const { return axial_panels * circumferential_panels; }
+  std::string validate() const;  ///< empty when valid
+};
+
+Surface make_fuselage(const FuselageParams& p, std::string name, std::string group);
+
+/// A closed, non-lifting Surface from an imported mesh (reference chord: the bounding-box size).
+Surface make_closed_surface(Mesh mesh, std::string name, std::string group);
+
 /// Measured properties of a supposedly closed mesh.
 struct ClosedMeshCheck {
   int free_edges = 0;          ///< edges with one panel only (holes)

@@ -58,8 +58,7 @@ Gmres::Gmres(Eigen::Index n, int restart)
       r_(n) {}
 
 Gmres::Result Gmres::solve(LinearOperator& A, Preconditioner* M, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                           double tolerance, int max_iterations, void (*project)(void*, Eigen::VectorXd&),
-                           void* project_data) {
+                           double tolerance, int max_iterations) {
   Result res;
   const double bnorm = b.norm();
   if (bnorm == 0) {
@@ -71,7 +70,6 @@ Gmres::Result Gmres::solve(LinearOperator& A, Preconditioner* M, const Eigen::Ve
   auto precondition = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
     if (M) M->apply(in, out);
     else out = in;
-    if (project) project(project_data, out);
   };
   A.apply(x, w_);
   r_ = b - w_;
@@ -131,18 +129,91 @@ Gmres::Result Gmres::solve(LinearOperator& A, Preconditioner* M, const Eigen::Ve
   return res;
 }
 
+ClosedBlock closed_block(int first, int count, const Eigen::VectorXd& areas) {
+  Eigen::Index k = 0;
+  areas.segment(first, count).maxCoeff(&k);
+  return {first, count, first + static_cast<int>(k)};
+}
+
 void remove_closed_means(const std::vector<ClosedBlock>& blocks, Eigen::VectorXd& x) {
   for (const ClosedBlock& c : blocks) x.segment(c.first, c.count).array() -= x.segment(c.first, c.count).mean();
 }
 
-void pin_closed_rows(const std::vector<ClosedBlock>& blocks, Eigen::MatrixXd& A, Eigen::VectorXd* b) {
-  for (const ClosedBlock& c : blocks) {
-    const int r = c.first;
-    double d = std::abs(A(r, r));
+void PinnedLU::factorize(const Eigen::MatrixXd& A, const std::vector<ClosedBlock>& blocks) {
+  m_ = A;
+  finish(blocks);
+}
+
+void PinnedLU::factorize(Eigen::MatrixXd&& A, const std::vector<ClosedBlock>& blocks) {
+  m_ = std::move(A);
+  finish(blocks);
+}
+
+void PinnedLU::finish(const std::vector<ClosedBlock>& blocks) {
+  blocks_ = blocks;
+  const Eigen::Index n = m_.rows();
+  // Keep the true rows of the pinned rings for the left null vectors, then pin: row r → d·e_r.
+  std::vector<Eigen::VectorXd> rows;
+  for (const ClosedBlock& c : blocks_) {
+    rows.push_back(m_.row(c.pinned).transpose());
+    double d = std::abs(m_(c.pinned, c.pinned));
     if (!(d > 0)) d = 1.0;
-    A.row(r).setZero();
-    A(r, r) = d;
-    if (b) (*b)(r) = 0.0;
+    m_.row(c.pinned).setZero();
+    m_(c.pinned, c.pinned) = d;
+  }
+  lu_.reset();
+  lu_.emplace(m_);
+  ++count_;
+  // w_b: w_b(r_b) = 1, w_b(r_c) = 0, and for the other rows the y of P^T y = −A(r_b, :)^T, so that
+  // w_b^T A = 0 on every column except the pinned ones (which follow, the blocks' columns summing to 0).
+  w_.clear();
+  const size_t nb = blocks_.size();
+  W_.resize(static_cast<Eigen::Index>(nb), static_cast<Eigen::Index>(nb));
+  for (size_t b = 0; b < nb; ++b) {
+    Eigen::VectorXd w = lu_->transpose().solve(Eigen::VectorXd(-rows[b]));
+    for (const ClosedBlock& c : blocks_) w(c.pinned) = 0.0;
+    w(blocks_[b].pinned) = 1.0;
+    w_.push_back(w);
+  }
+  for (size_t b = 0; b < nb; ++b)
+    for (size_t c = 0; c < nb; ++c)
+      W_(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(c)) =
+          w_[b].segment(blocks_[c].first, blocks_[c].count).sum();
+  (void)n;
+}
+
+Eigen::VectorXd PinnedLU::solve(const Eigen::VectorXd& b) {
+  if (!lu_) throw std::logic_error("PinnedLU::solve before factorize");
+  Eigen::VectorXd rhs = b;
+  const Eigen::Index nb = static_cast<Eigen::Index>(blocks_.size());
+  s_ = Eigen::VectorXd::Zero(nb);
+  if (nb > 0) {
+    Eigen::VectorXd wb(nb);
+    for (Eigen::Index k = 0; k < nb; ++k) wb(k) = w_[static_cast<size_t>(k)].dot(b);
+    s_ = W_.fullPivLu().solve(wb);
+    for (Eigen::Index k = 0; k < nb; ++k) {
+      const ClosedBlock& c = blocks_[static_cast<size_t>(k)];
+      rhs.segment(c.first, c.count).array() -= s_(k);
+    }
+    for (const ClosedBlock& c : blocks_) rhs(c.pinned) = 0.0;
+  }
+  return lu_->solve(rhs);
+}
+
+void GaugedPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+  t_ = r;
+  c_.assign(blocks_.size(), 0.0);
+  for (size_t k = 0; k < blocks_.size(); ++k) {
+    const ClosedBlock& b = blocks_[k];
+    const auto a = areas_.segment(b.first, b.count);
+    c_[k] = a.dot(r.segment(b.first, b.count)) / a.sum();
+    t_.segment(b.first, b.count).array() -= c_[k];
+  }
+  if (inner_) inner_->apply(t_, z);
+  else z = t_;
+  for (size_t k = 0; k < blocks_.size(); ++k) {
+    const ClosedBlock& b = blocks_[k];
+    z.segment(b.first, b.count).array() += c_[k] - z.segment(b.first, b.count).mean();
   }
 }
 

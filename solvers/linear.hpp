@@ -5,13 +5,14 @@
 // matrix has the constant vector of each closed surface in its null space. Two paths:
 //   lu    — pins one ring per closed surface (its equation is replaced by G_pinned = 0) and
 //           factorises the dense matrix with partial pivoting;
-//   gmres — restarted GMRES on the unpinned, singular but consistent system, started from the
-//           previous solution. The product is the dense matrix or matrix-free through the
-//           velocity evaluator; the preconditioner is the sparse near-field part of the matrix
-//           (solvers/near_field.hpp). Its output has each closed surface's mean removed, which
-//           leaves A·M⁻¹ unchanged (A annihilates constants there) and keeps the null-space
-//           component from growing.
+//   gmres — restarted GMRES on the unpinned system (with the rank-one gauge term of
+//           GaugedOperator on closed surfaces), started from the previous solution. The product
+//           is the dense matrix or matrix-free through the velocity evaluator; the
+//           preconditioner is the sparse near-field part of the matrix (solvers/near_field.hpp).
+// Both solve the same equations (PinnedLU explains the uniform transpiration that makes the
+// singular system consistent), so they agree up to a constant per closed surface.
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -114,10 +115,9 @@ class Gmres {
     bool converged = false;
   };
   Gmres(Eigen::Index n, int restart);
-  /// Improves x (the starting guess) towards A x = b. `project` (may be null) is applied to every
-  /// preconditioned vector (the closed-surface mean removal).
+  /// Improves x (the starting guess) towards A x = b; M may be null (no preconditioner).
   Result solve(LinearOperator& A, Preconditioner* M, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance,
-               int max_iterations, void (*project)(void*, Eigen::VectorXd&) = nullptr, void* project_data = nullptr);
+               int max_iterations);
 
  private:
   int m_;
@@ -125,17 +125,88 @@ class Gmres {
   Eigen::VectorXd cs_, sn_, g_, y_, w_, z_, r_;
 };
 
-/// Rings [first, first + count) of one closed surface, in global bound order.
+/// Rings [first, first + count) of one closed surface, in global bound order; `pinned` is the
+/// ring the LU pins (the largest panel: the dropped equation is the best-resolved flux).
 struct ClosedBlock {
   int first = 0;
   int count = 0;
+  int pinned = 0;
 };
+
+/// The block of rings [first, first + count) with the largest of `areas` pinned.
+ClosedBlock closed_block(int first, int count, const Eigen::VectorXd& areas);
 
 /// Subtracts each closed block's mean.
 void remove_closed_means(const std::vector<ClosedBlock>& blocks, Eigen::VectorXd& x);
 
-/// Pins one ring per closed block in a copy of A and b: row `first` becomes d·e_first (d: the
-/// original diagonal) with right-hand side 0, so G_first = 0.
-void pin_closed_rows(const std::vector<ClosedBlock>& blocks, Eigen::MatrixXd& A, Eigen::VectorXd* b);
+/// Why the closed-body system needs more than a pin: A·1_b = 0 for the constant on every closed
+/// surface b, so A has a left null vector w_b too, but the discrete right-hand side is not exactly
+/// orthogonal to it (the midpoint-rule flux of a ring's velocity through the closed mesh is not
+/// exactly zero): the singular system has, strictly, no solution. A pinned row then takes the
+/// whole mismatch as a spurious source at that one panel (measured on a fuselage with tiny tip
+/// panels: Cp of −6500 there, and a drag of 4.5 q S). Both paths therefore solve
+///   A G = b − Σ_b s_b 1_b,
+/// the mismatch absorbed as a uniform transpiration velocity s_b over each closed surface (zero
+/// when the problem is symmetric, as the sphere is, and O(h²) in general): the LU pins one ring per
+/// closed surface after making b consistent with the w_b (from one transposed solve each with the
+/// same factors); GMRES solves the nonsingular A G + Σ_b 1_b mean_b(G) = b (GaugedOperator),
+/// which has the same solution up to the constants. `transpiration()` reports the s_b.
+class PinnedLU {
+ public:
+  /// Copies A (or takes it over with the rvalue overload: no second dense matrix), pins the
+  /// blocks' rings and factorises; computes the left null vectors.
+  void factorize(const Eigen::MatrixXd& A, const std::vector<ClosedBlock>& blocks);
+  void factorize(Eigen::MatrixXd&& A, const std::vector<ClosedBlock>& blocks);
+  bool factorized() const { return lu_.has_value(); }
+  void invalidate() { lu_.reset(); }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b);
+  double rcond() const { return lu_ ? lu_->rcond() : 0.0; }
+  int factorizations() const { return count_; }
+  /// s_b of the last solve, one per closed block.
+  const Eigen::VectorXd& transpiration() const { return s_; }
+
+ private:
+  void finish(const std::vector<ClosedBlock>& blocks);
+  Eigen::MatrixXd m_;  ///< the pinned matrix, factorised in place
+  std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> lu_;
+  std::vector<ClosedBlock> blocks_;
+  std::vector<Eigen::VectorXd> w_;  ///< left null vectors, one per block
+  Eigen::MatrixXd W_;               ///< W(b, c) = w_b · 1_c
+  Eigen::VectorXd s_;
+  int count_ = 0;
+};
+
+/// A G + Σ_b 1_b mean_b(G): nonsingular, see PinnedLU.
+class GaugedOperator final : public LinearOperator {
+ public:
+  GaugedOperator(LinearOperator& A, std::vector<ClosedBlock> blocks) : A_(A), blocks_(std::move(blocks)) {}
+  Eigen::Index size() const override { return A_.size(); }
+  void apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) override {
+    A_.apply(x, y);
+    for (const ClosedBlock& c : blocks_) y.segment(c.first, c.count).array() += x.segment(c.first, c.count).mean();
+  }
+
+ private:
+  LinearOperator& A_;
+  std::vector<ClosedBlock> blocks_;
+};
+
+/// The preconditioner of the gauged system: the part of r along 1_b (measured with the panel
+/// areas, the approximate left null vector) goes to the constant mode, whose image under the
+/// gauged operator is exactly 1_b; the rest through `inner` (or the identity) with each block's
+/// mean removed, which A annihilates anyway and which keeps a near-singular near field from
+/// inflating the constants.
+class GaugedPreconditioner final : public Preconditioner {
+ public:
+  GaugedPreconditioner(Preconditioner* inner, std::vector<ClosedBlock> blocks, const Eigen::VectorXd& areas)
+      : inner_(inner), blocks_(std::move(blocks)), areas_(areas), t_(areas.size()) {}
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) override;
+
+ private:
+  Preconditioner* inner_;
+  std::vector<ClosedBlock> blocks_;
+  Eigen::VectorXd areas_, t_;
+  std::vector<double> c_;
+};
 
 }  // namespace fastwake

@@ -30,8 +30,10 @@ Configuration build_configuration(const CaseSpec& c) {
   };
   for (const SurfaceSpec& s : c.surfaces) {
     add_group(s.group);
-    if (s.generator == "sphere") {
-      cfg.surfaces.push_back(make_sphere(s.sphere, s.name, s.group));
+    if (s.closed) {
+      cfg.surfaces.push_back(s.generator == "sphere"     ? make_sphere(s.sphere, s.name, s.group)
+                             : s.generator == "fuselage" ? make_fuselage(s.fuselage, s.name, s.group)
+                                                         : make_closed_surface(s.imported, s.name, s.group));
       cfg.frames.emplace_back();
       continue;
     }
@@ -204,6 +206,16 @@ std::string describe_case(const CaseSpec& c) {
                  ? "lat-long " + std::to_string(p.latitude_panels) + " x " + std::to_string(p.longitude_panels)
                  : "cube sphere 6 x " + std::to_string(p.cube_divisions) + "^2")
          << ", " << p.num_panels() << " panels, no wake\n";
+    } else if (s.generator == "fuselage") {
+      const FuselageParams& p = s.fuselage;
+      static const char* ends[] = {"elliptic", "ogive", "cone"};
+      os << "  closed surface '" << s.name << "' (group '" << s.group << "'): fuselage, length " << p.length
+         << ", max diameter " << p.max_diameter << ", nose " << ends[static_cast<int>(p.nose)] << " " << p.nose_length
+         << ", tail " << ends[static_cast<int>(p.tail)] << " " << p.tail_length << ", height ratio " << p.height_ratio
+         << ", " << p.axial_panels << " x " << p.circumferential_panels << " panels, no wake\n";
+    } else if (s.generator == "mesh") {
+      os << "  closed surface '" << s.name << "' (group '" << s.group << "'): mesh " << s.mesh_file << ", "
+         << s.imported.num_nodes() << " nodes, " << s.imported.num_panels() << " panels, no wake\n";
     } else {
       os << "  surface '" << s.name << "' (group '" << s.group << "'): " << s.generator << ", span " << s.plate.span
          << ", chord " << s.plate.chord << ", alpha " << s.plate.alpha_deg << " deg, " << s.plate.chordwise_panels
@@ -613,7 +625,12 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     extra["wake_length"] = so.wake_length;
     extra["solver"] = {{"lattice", std::string(to_string(c.lattice))}, {"linear", c.linear}};
     if (c.linear == "lu") extra["solver"]["rcond"] = sol.rcond;
-    if (!sol.closed.empty()) extra["solver"]["pinned_rings"] = static_cast<int>(sol.closed.size());
+    if (!sol.closed.empty()) {
+      if (c.linear == "lu") extra["solver"]["pinned_rings"] = static_cast<int>(sol.closed.size());
+      nlohmann::json tr = nlohmann::json::array();
+      for (Eigen::Index k = 0; k < sol.transpiration.size(); ++k) tr.push_back(sol.transpiration(k));
+      extra["solver"]["closed_transpiration"] = tr;
+    }
     if (c.linear == "gmres") {
       const GmresOptions g = resolved_gmres(c);
       const LinearSummary& L = sol.linear;

@@ -46,8 +46,6 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   }
   const VortexSystem& sys = sol.system;
   const int nb = sys.num_bound_rings;
-  for (size_t s = 0; s < ns; ++s)
-    if (sol.surfaces[s].closed) sol.closed.push_back({sys.bound_offset[s], sol.lattices[s].num_rings()});
 
   // Columns: bound ring g → g; wake ring (0, k) of surface s → the bound ring it leaves from.
   std::vector<int> col(static_cast<size_t>(sys.num_rings), -1);
@@ -67,6 +65,8 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
     normals.middleCols(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].normals;
     areas.segment(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].areas;
   }
+  for (size_t s = 0; s < ns; ++s)
+    if (sol.surfaces[s].closed) sol.closed.push_back(closed_block(sys.bound_offset[s], sol.lattices[s].num_rings(), areas));
 
   auto eval = make_evaluator(opt.evaluator, opt.kernel, &opt.tree);
   const bool gmres = opt.linear.kind == LinearSolverKind::Gmres;
@@ -85,11 +85,11 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   Eigen::VectorXd Gb;
   if (!gmres) {
     ScopedTimer t(sol.times, "solve");
-    pin_closed_rows(sol.closed, A, &rhs);
-    DenseLU lu;
-    lu.factorize(A);
+    PinnedLU lu;
+    lu.factorize(std::move(A), sol.closed);
     sol.rcond = lu.rcond();
     Gb = lu.solve(rhs);
+    sol.transpiration = lu.transpiration();
     sol.linear.solves = 1;
     sol.linear.factorizations = 1;
   } else {
@@ -106,13 +106,14 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
       sol.linear.factorizations = 1;
       sol.linear.near_field_nonzeros = pre->nonzeros();
     }
+    GaugedOperator gauged(*op, sol.closed);
+    GaugedPreconditioner gp(pre.get(), sol.closed, areas);
     Gmres solver(nb, opt.linear.gmres.restart);
     Gb = Eigen::VectorXd::Zero(nb);
-    auto project = [](void* blocks, Eigen::VectorXd& v) {
-      remove_closed_means(*static_cast<const std::vector<ClosedBlock>*>(blocks), v);
-    };
-    const Gmres::Result r = solver.solve(*op, pre.get(), rhs, Gb, opt.linear.gmres.tolerance,
-                                         opt.linear.gmres.max_iterations, project, &sol.closed);
+    const Gmres::Result r = solver.solve(gauged, &gp, rhs, Gb, opt.linear.gmres.tolerance, opt.linear.gmres.max_iterations);
+    sol.transpiration.resize(static_cast<Eigen::Index>(sol.closed.size()));
+    for (size_t k = 0; k < sol.closed.size(); ++k)
+      sol.transpiration(static_cast<Eigen::Index>(k)) = Gb.segment(sol.closed[k].first, sol.closed[k].count).mean();
     sol.linear.solves = 1;
     sol.linear.last_iterations = sol.linear.total_iterations = sol.linear.max_iterations_used = r.iterations;
     sol.linear.last_residual = sol.linear.max_residual = r.residual;

@@ -40,6 +40,9 @@ struct SteadySolution {
   double rcond = 0.0;                       ///< reciprocal condition estimate of the influence matrix (lu; NaN for gmres)
   LinearSummary linear;                     ///< how the linear solve went
   std::vector<ClosedBlock> closed;          ///< the closed surfaces' rings (global bound order)
+  /// Per closed surface: the uniform transpiration velocity that makes the singular system
+  /// consistent (solvers/linear.hpp, PinnedLU); 0 for symmetric problems, O(h²) otherwise.
+  Eigen::VectorXd transpiration;
   /// Exterior surface velocity and Cp of every surface (empty for lifting surfaces). Closed
   /// panels' loads are −q·Cp·A·n (acting at the control point) and their dcp holds Cp.
   std::vector<ClosedSurfaceFlow> closed_flow;

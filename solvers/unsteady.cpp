@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/closed_body.hpp"
 #include "solvers/faults.hpp"
 
 namespace fastwake {
@@ -44,7 +45,10 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
   evaluator_ = make_evaluator(opt_.evaluator, opt_.kernel, &opt_.tree);
   for (const Surface& s : surfaces_) {
     offset_.push_back(nb_);
-    body_lattices_.push_back(build_lattice(s, opt_.placement));
+    // Closed surfaces: rings on the mesh, control points at centroids (no chordwise structure).
+    body_lattices_.push_back(build_lattice(s, s.closed ? LatticePlacement::MeshCoincident : opt_.placement));
+    if (s.closed) closed_.push_back(closed_block(0, body_lattices_.back().num_rings(), body_lattices_.back().areas));
+    if (s.closed) closed_.back().first = nb_, closed_.back().pinned += nb_;
     nb_ += body_lattices_.back().num_rings();
   }
   lattices_ = body_lattices_;
@@ -306,7 +310,7 @@ void UnsteadySolver::solve_and_load() {
     for (int i = 0; i < nb_; ++i)
       rhs(i) = (Vec3(cp_velocity_.col(i)) - freestream_ - Vec3(v_wake.col(i))).dot(Vec3(normals_.col(i)));
     if (!lu_.factorized()) {
-      lu_.factorize(A_);
+      lu_.factorize(A_, closed_);
       if (!(lu_.rcond() > 1e-12))
         throw NumericalFault(step_, "the influence matrix is singular to working precision (rcond estimate " +
                                         std::to_string(lu_.rcond()) + "): coincident or overlapping surfaces?");
@@ -327,6 +331,23 @@ void UnsteadySolver::solve_and_load() {
     rel.colwise() += freestream_;
     const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;
     loads_ = pressure_jump_loads(system_, Gall, normals_, areas_, cps_, rel, dGdt, ref_);
+    // Closed surfaces: steady Bernoulli with the surface velocity (∂Φ/∂t left out, see
+    // core/closed_body.cpp); force −q·Cp·A·n at the control point, dcp = Cp.
+    const double q = ref_.dynamic_pressure();
+    for (size_t s = 0; s < surfaces_.size(); ++s) {
+      if (!surfaces_[s].closed) continue;
+      const int o = offset_[s], n = lattices_[s].num_rings();
+      Points onset = -cp_velocity_.middleCols(o, n);
+      onset.colwise() += freestream_;
+      const ClosedSurfaceFlow f = closed_surface_flow(lattices_[s], G_.segment(o, n), rel.middleCols(o, n), onset, ref_.velocity);
+      for (int k = 0; k < n; ++k) {
+        const int i = o + k;
+        const Vec3 force = -q * f.cp(k) * areas_(i) * Vec3(normals_.col(i));
+        loads_.force.col(i) = force;
+        loads_.moment.col(i) = Vec3(cps_.col(i)).cross(force);
+        loads_.dcp(i) = f.cp(k);
+      }
+    }
     if (!loads_.force.allFinite()) throw NumericalFault(step_, "panel loads became non-finite");
   }
 }

@@ -17,6 +17,7 @@
 #include "fmm/evaluator.hpp"
 #include "fmm/treecode.hpp"
 #include "solvers/influence.hpp"
+#include "solvers/linear.hpp"
 #include "solvers/timing.hpp"
 
 namespace fastwake {
@@ -118,7 +119,8 @@ class UnsteadySolver {
   int num_bodies_ = 0;
   VortexSystem system_;
   Eigen::MatrixXd A_;
-  DenseLU lu_;
+  PinnedLU lu_;  ///< A_ with one ring per closed surface pinned (thesis §4.4), made consistent
+  std::vector<ClosedBlock> closed_;  ///< rings of the closed surfaces (global bound order)
   Points cps_, normals_, cp_velocity_;
   Eigen::VectorXd areas_;
   Eigen::VectorXd G_, G_prev_;

@@ -16,6 +16,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "core/closed_body.hpp"
+
 namespace fs = std::filesystem;
 
 #define EXPECT_HAS(text, part) \
@@ -177,6 +179,115 @@ TEST_F(ClosedCli, BadClosedBodyAndProbeInputIsExitCode2) {
   const Result u = fastwake("check '" + un.string() + "'");
   EXPECT_EQ(u.code, 2);
   EXPECT_HAS(u.err, "key 'solver.linear'");
+}
+
+/// A cube sphere written as OBJ with every face's corners as separate vertices (jittered by
+/// 1e-12), so that the import must merge them; `flip` reverses face `flip` (−1: none).
+std::string cube_sphere_obj(int divisions, int flip = -1) {
+  fastwake::SphereParams p;
+  p.mesh = fastwake::SphereMesh::CubeSphere;
+  p.cube_divisions = divisions;
+  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  std::ostringstream os;
+  os.precision(17);
+  os << "# cube sphere, unmerged\n";
+  int v = 0;
+  for (int f = 0; f < m.num_panels(); ++f) {
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d x = m.nodes.col(m.panels(k, f));
+      os << "v " << x.x() + 1e-12 * ((v * 7) % 3 - 1) << " " << x.y() << " " << x.z() << "\n";
+      ++v;
+    }
+    if (f == flip) os << "f " << v << " " << v - 1 << " " << v - 2 << " " << v - 3 << "\n";
+    else os << "f " << v - 3 << "/1 " << v - 2 << "/1 " << v - 1 << "/1 " << v << "/1\n";
+  }
+  return os.str();
+}
+
+// An imported OBJ mesh with unmerged vertices gives the generator's solution (the same panels
+// after merging), and bad meshes are rejected with the file and what is wrong.
+TEST_F(ClosedCli, ObjImportMergesNodesAndChecksTheMesh) {
+  write("sphere.obj", cube_sphere_obj(6));
+  write("flipped.obj", cube_sphere_obj(6, 17));
+  write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 zero\nf 1 2 3\n");
+  const std::string head = "[freestream]\nvelocity = [1.0, 0.0, 0.0]\n[output]\nvtk = false\nprobes = [[1.5, 0.0, 0.0], [0.3, 0.2, 1.4]]\n";
+  const fs::path gen = write("gen.toml", head + "[[surface]]\ngenerator = \"sphere\"\nmesh = \"cube-sphere\"\ncube_divisions = 6\n");
+  const fs::path obj = write("obj.toml", head + "[[surface]]\ngenerator = \"mesh\"\nfile = \"sphere.obj\"\n");
+  ASSERT_EQ(fastwake("run '" + gen.string() + "' --quiet --out '" + (dir_ / "gen").string() + "'").code, 0);
+  const Result r = fastwake("run '" + obj.string() + "' --quiet --out '" + (dir_ / "obj").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Eigen::MatrixXd a = probes(dir_ / "gen"), b = probes(dir_ / "obj");
+  ASSERT_EQ(b.cols(), 2);
+  EXPECT_LT((a - b).norm(), 1e-8) << "the merged OBJ mesh is the generator's mesh";
+  const auto sj = nlohmann::json::parse(slurp(dir_ / "obj" / "summary.json"));
+  EXPECT_EQ(sj["bound_panels"], 6 * 36);
+
+  const fs::path flipped = write("flipped.toml", head + "[[surface]]\nname = \"body\"\ngenerator = \"mesh\"\nfile = \"flipped.obj\"\n");
+  const Result f = fastwake("check '" + flipped.string() + "'");
+  EXPECT_EQ(f.code, 2);
+  EXPECT_HAS(f.err, flipped.string() + ":9: key 'surface[0].file': closed surface 'body' (");
+  EXPECT_HAS(f.err, "flipped.obj): inconsistent normals: 4 edges");
+  const Result in = fastwake("check '" + obj.string() + "' --set surface.0.flip_normals=true");
+  EXPECT_EQ(in.code, 2);
+  EXPECT_HAS(in.err, "normals point into the body");
+  const Result bad = fastwake("check '" + write("b.toml", head + "[[surface]]\ngenerator = \"mesh\"\nfile = \"bad.obj\"\n").string() + "'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_HAS(bad.err, "bad.obj:3: expected 'v x y z' with three finite numbers");
+  const Result missing = fastwake("check '" + obj.string() + "' --set surface.0.file=nope.obj");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_HAS(missing.err, "nope.obj: cannot open mesh file");
+  const Result open = fastwake("check '" + obj.string() + "' --set surface.0.closed=false");
+  EXPECT_EQ(open.code, 2);
+  EXPECT_HAS(open.err, "imported meshes are closed bodies in this version");
+}
+
+// The rotor over the fuselage, coarsened: after two revolutions the tip vortices have passed the
+// fuselage's top (z = −0.2) and nothing became non-finite.
+TEST_F(ClosedCli, RotorWakePassingTheFuselageStaysFinite) {
+  const fs::path c = fs::path(FASTWAKE_SOURCE_DIR) / "cases" / "fuselage" / "rotor-over-fuselage.toml";
+  const Result r = fastwake("run '" + c.string() + "' --quiet --out '" + dir_.string() + "'" +
+                            " --set simulation.revolutions=2 --set rotor.dpsi_deg=15 --set rotor.spanwise_panels=8"
+                            " --set rotor.chordwise_panels=3 --set fuselage.axial_panels=20"
+                            " --set fuselage.circumferential_panels=12 --set output.every=1000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream loads(dir_ / "loads.csv");
+  std::string line;
+  std::getline(loads, line);
+  EXPECT_HAS(line, "fuselage.CFz");
+  int rows = 0;
+  while (std::getline(loads, line)) {
+    ++rows;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) ASSERT_TRUE(std::isfinite(std::stod(f))) << "row " << rows << ": " << line;
+  }
+  EXPECT_EQ(rows, 49);
+  const auto sj = nlohmann::json::parse(slurp(dir_ / "summary.json"));
+  EXPECT_FALSE(sj["solver"]["rigid"].get<bool>());
+  EXPECT_GT(sj["solver"]["factorizations"].get<int>(), 40);
+  // The wake at the last step reaches below the fuselage's top.
+  const std::string vtp = slurp(dir_ / "vtk" / "rotor.blade0_wake_000048.vtp");
+  const auto p0 = vtp.find("format=\"ascii\">\n") + 16, p1 = vtp.find("</DataArray></Points>");
+  std::stringstream pts(vtp.substr(p0, p1 - p0));
+  double x, y, z, zmin = 1e9;
+  while (pts >> x >> y >> z) {
+    ASSERT_TRUE(std::isfinite(x) && std::isfinite(y) && std::isfinite(z));
+    zmin = std::min(zmin, z);
+  }
+  EXPECT_LT(zmin, -0.2) << "the wake should have passed the fuselage's top";
+}
+
+TEST_F(ClosedCli, BodyOfRevolutionCaseWithBothSolvers) {
+  const fs::path c = fs::path(FASTWAKE_SOURCE_DIR) / "cases" / "fuselage" / "body-of-revolution.toml";
+  const std::string small = " --set fuselage.axial_panels=24 --set fuselage.circumferential_panels=16 --set output.vtk=false";
+  ASSERT_EQ(fastwake("run '" + c.string() + "' --quiet --out '" + (dir_ / "lu").string() + "'" + small).code, 0);
+  ASSERT_EQ(fastwake("run '" + c.string() + "' --quiet --out '" + (dir_ / "gm").string() + "'" + small +
+                     " --set solver.linear=gmres --set solver.gmres.tolerance=1e-12").code, 0);
+  const Eigen::MatrixXd a = probes(dir_ / "lu"), b = probes(dir_ / "gm");
+  ASSERT_EQ(a.cols(), 61);
+  EXPECT_LT((a.bottomRows(3) - b.bottomRows(3)).norm() / a.bottomRows(3).norm(), 1e-9);
+  // Far up- and downstream of the body the flow is the free stream again.
+  EXPECT_NEAR(a(3, 0), 1.0, 0.02);
+  EXPECT_NEAR(a(3, 60), 1.0, 0.02);
 }
 
 }  // namespace

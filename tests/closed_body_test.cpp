@@ -185,6 +185,70 @@ TEST(Sphere, LuAndGmresAgree) {
     }
 }
 
+// A fuselage (elliptic nose, ogive tail: no fore–aft symmetry). Its discrete system is not exactly
+// consistent (the uniform transpiration s that PinnedLU and the gauged GMRES absorb is non-zero,
+// unlike the sphere's), so this is where a bare pin would fail: measured, pinning the first
+// (tip) panel without the consistency step gave Cp = −6537 at the nose and CD = −4.5 at 48 × 32.
+// With it, lu and gmres agree, and the drag (d'Alembert: 0) falls at first order:
+// CD = 0.0676 / 0.0364 / 0.0189 at 24 × 16 / 48 × 32 / 96 × 64 panels (frontal area).
+TEST(Fuselage, ClosedMeshLuGmresAgreementAndDrag) {
+  FuselageParams p;
+  p.length = 4.0;
+  p.max_diameter = 0.5;
+  p.nose_length = 1.0;
+  p.tail_length = 1.5;
+  p.axial_panels = 24;
+  p.circumferential_panels = 16;
+  const ClosedMeshCheck c = check_closed_mesh(make_fuselage(p, "f", "f").mesh);
+  EXPECT_EQ(c.problem(), "");
+  FuselageParams tall = p;
+  tall.height_ratio = 1.3;
+  EXPECT_NEAR(check_closed_mesh(make_fuselage(tall, "f", "f").mesh).volume, 1.3 * c.volume, 1e-12 * c.volume);
+
+  auto solve = [](const FuselageParams& fp, LinearSolverKind kind) {
+    SteadyOptions opt;
+    opt.placement = LatticePlacement::MeshCoincident;
+    opt.kernel.model = CoreModel::Singular;
+    opt.wake_length = 1.0;
+    opt.linear.kind = kind;
+    opt.linear.gmres.tolerance = 1e-12;
+    ReferenceValues ref;
+    ref.area = kPi * 0.25 * fp.max_diameter * fp.max_diameter;
+    return solve_steady({make_fuselage(fp, "f", "f")}, Vec3(1, 0, 0), opt, ref);
+  };
+  const SteadySolution lu = solve(p, LinearSolverKind::Lu);
+  const SteadySolution gm = solve(p, LinearSolverKind::Gmres);
+  EXPECT_TRUE(gm.linear.converged) << gm.linear.last_residual;
+  EXPECT_LT(segment_difference(lu, gm), 1e-8);
+  EXPECT_LT((gm.closed_flow[0].velocity - lu.closed_flow[0].velocity).norm() / lu.closed_flow[0].velocity.norm(), 1e-8);
+  ASSERT_EQ(lu.transpiration.size(), 1);
+  EXPECT_GT(std::abs(lu.transpiration(0)), 1e-8) << "an asymmetric body's system is not exactly consistent";
+  EXPECT_LT(std::abs(lu.transpiration(0)), 1e-2);
+  EXPECT_NEAR(gm.transpiration(0), lu.transpiration(0), 1e-8);
+  // Stagnation at the nose: the largest Cp approaches 1 and sits at the tip.
+  Eigen::Index k = 0;
+  EXPECT_GT(lu.closed_flow[0].cp.maxCoeff(&k), 0.7);  // 0.748 at 24 × 16, 0.906 at 48 × 32
+  EXPECT_LT(lu.lattices[0].control_points(0, k), 0.05);
+  const double q = 0.5, area = kPi * 0.0625;
+  const double cd_coarse = lu.total.force.x() / (q * area);
+  FuselageParams fine = p;
+  fine.axial_panels *= 2;
+  fine.circumferential_panels *= 2;
+  const double cd_fine = solve(fine, LinearSolverKind::Gmres).total.force.x() / (q * area);
+  EXPECT_LT(std::abs(cd_coarse), 0.1);
+  EXPECT_GT(order(std::abs(cd_coarse), std::abs(cd_fine)), 0.7) << cd_coarse << " -> " << cd_fine;
+  EXPECT_LT(std::abs(lu.total.force.y()) + std::abs(lu.total.force.z()), 1e-12) << "axisymmetric: no side force or lift";
+}
+
+TEST(Sphere, SymmetricSystemIsConsistent) {
+  SphereParams p;
+  p.latitude_panels = 8;
+  p.longitude_panels = 16;
+  const SphereErrors e = sphere_errors(p);
+  ASSERT_EQ(e.sol.transpiration.size(), 1);
+  EXPECT_LT(std::abs(e.sol.transpiration(0)), 1e-13);
+}
+
 }  // namespace
 }  // namespace fastwake
 
