@@ -870,9 +870,6 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
                        ": key 'freestream.velocity': without rotors and without a free stream there is no reference "
                        "speed; set freestream.velocity or reference.velocity");
   }
-  if (c.linear == "gmres" && c.type == SimulationType::Unsteady)
-    throw InputError(where("solver") + ": key 'solver.linear': \"gmres\" solves steady cases in this version; use \"lu\" "
-                     "for unsteady cases");
   // A rotor's group holds that rotor's blades only (one hub per group for CT, CQ and moments).
   for (size_t i = 0; i < c.surfaces.size(); ++i) {
     if (!c.surfaces[i].is_rotor()) continue;

@@ -1,5 +1,7 @@
 #include "solvers/near_field.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include <Eigen/Sparse>
@@ -66,6 +68,20 @@ NearFieldPreconditioner::NearFieldPreconditioner(const SegmentKernel& kernel, co
 NearFieldPreconditioner::~NearFieldPreconditioner() = default;
 
 void NearFieldPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = impl_->lu.solve(r); }
+
+std::unique_ptr<NearFieldPreconditioner> make_near_field(const SegmentKernel& kernel, const std::vector<Lattice>& lattices,
+                                                         const VortexSystem& sys, const Points& control_points,
+                                                         const Points& normals, double rc, double radius_factor) {
+  const int nb = sys.num_bound_rings;
+  Quads rings(4, nb);
+  double area = 0;
+  for (size_t s = 0; s < lattices.size(); ++s) {
+    rings.middleCols(sys.bound_offset[s], lattices[s].num_rings()) = lattices[s].rings.array() + sys.lattice_node_offset[s];
+    area += lattices[s].areas.sum();
+  }
+  const double h = std::sqrt(area / std::max(1, nb));
+  return std::make_unique<NearFieldPreconditioner>(kernel, sys.nodes, rings, control_points, normals, rc, radius_factor * h);
+}
 
 int NearFieldPreconditioner::nonzeros() const { return static_cast<int>(impl_->M.nonZeros()); }
 

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "core/vortex.hpp"
+#include "core/vortex_system.hpp"
 #include "solvers/linear.hpp"
 
 namespace fastwake {
@@ -27,5 +28,11 @@ class NearFieldPreconditioner final : public Preconditioner {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The near field of every bound ring of `sys` (lattices in system order), the radius
+/// `radius_factor` mean panel sizes √(area / rings).
+std::unique_ptr<NearFieldPreconditioner> make_near_field(const SegmentKernel& kernel, const std::vector<Lattice>& lattices,
+                                                         const VortexSystem& sys, const Points& control_points,
+                                                         const Points& normals, double rc, double radius_factor);
 
 }  // namespace fastwake

@@ -673,6 +673,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     uo.root_vortex = c.root_vortex;
     uo.wake_start_step = c.wake_start_step;
     uo.max_wake_rows = c.wake_max_rows;
+    uo.linear = resolved_linear(c);
     std::vector<FrameChain> chains;
     for (const auto& f : cfg.frames) chains.push_back(FrameChain{f});
     UnsteadySolver solver(cfg.surfaces, chains, c.freestream, uo, ref);
@@ -776,6 +777,24 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
                        {"convection", c.convection},
                        {"factorizations", solver.factorizations()},
                        {"rigid", solver.rigid()}};
+    if (c.linear == "gmres") {
+      const GmresOptions g = resolved_gmres(c);
+      const LinearSummary& L = solver.linear_summary();
+      extra["solver"]["gmres"] = {{"tolerance", g.tolerance}, {"restart", g.restart}, {"max_iterations", g.max_iterations},
+                                  {"matvec", std::string(to_string(g.matvec))},
+                                  {"preconditioner", std::string(to_string(g.preconditioner))},
+                                  {"solves", L.solves}, {"iterations", L.last_iterations},
+                                  {"total_iterations", L.total_iterations}, {"max_iterations_used", L.max_iterations_used},
+                                  {"residual", L.last_residual}, {"max_residual", L.max_residual}, {"converged", L.converged}};
+      if (g.preconditioner == GmresPreconditioner::NearField) {
+        extra["solver"]["gmres"]["near_radius"] = g.near_radius;
+        extra["solver"]["gmres"]["near_field_nonzeros"] = L.near_field_nonzeros;
+        extra["solver"]["gmres"]["near_field_setup_s"] = L.setup_seconds;
+      }
+      if (!L.converged && !opt.quiet)
+        std::fprintf(stderr, "fastwake: warning: GMRES missed its tolerance %.1e in some steps (largest residual %.3e)\n",
+                     g.tolerance, L.max_residual);
+    }
     extra["dt"] = ts.dt;
     extra["wake"] = {{"root_vortex", c.root_vortex}, {"start_step", c.wake_start_step}, {"max_rows", c.wake_max_rows}};
     if (ts.steps_per_rev > 0) extra["steps_per_revolution"] = ts.steps_per_rev;

@@ -8,26 +8,6 @@
 
 namespace fastwake {
 
-namespace {
-
-/// The near-field preconditioner over all bound rings of `sys`.
-std::unique_ptr<NearFieldPreconditioner> near_field(const SteadyOptions& opt, const std::vector<Lattice>& lattices,
-                                                    const VortexSystem& sys, const Points& cps, const Points& normals) {
-  const int nb = sys.num_bound_rings;
-  Quads rings(4, nb);
-  double area = 0;
-  for (size_t s = 0; s < lattices.size(); ++s) {
-    rings.middleCols(sys.bound_offset[s], lattices[s].num_rings()) =
-        lattices[s].rings.array() + sys.lattice_node_offset[s];
-    area += lattices[s].areas.sum();
-  }
-  const double h = std::sqrt(area / std::max(1, nb));
-  return std::make_unique<NearFieldPreconditioner>(opt.kernel, sys.nodes, rings, cps, normals, opt.core_radius,
-                                                   opt.linear.gmres.near_radius * h);
-}
-
-}  // namespace
-
 SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestream, const SteadyOptions& opt,
                             const ReferenceValues& ref) {
   if (!(opt.wake_length > 0)) throw std::invalid_argument("solve_steady: wake_length must be positive");
@@ -101,7 +81,7 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
     std::unique_ptr<NearFieldPreconditioner> pre;
     if (opt.linear.gmres.preconditioner == GmresPreconditioner::NearField) {
       const auto t0 = std::chrono::steady_clock::now();
-      pre = near_field(opt, sol.lattices, sys, cps, normals);
+      pre = make_near_field(opt.kernel, sol.lattices, sys, cps, normals, opt.core_radius, opt.linear.gmres.near_radius);
       sol.linear.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       sol.linear.factorizations = 1;
       sol.linear.near_field_nonzeros = pre->nonzeros();

@@ -1,6 +1,7 @@
 #include "solvers/unsteady.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -8,6 +9,7 @@
 
 #include "core/closed_body.hpp"
 #include "solvers/faults.hpp"
+#include "solvers/near_field.hpp"
 
 namespace fastwake {
 
@@ -266,16 +268,19 @@ void UnsteadySolver::advance() {
 }
 
 void UnsteadySolver::solve_and_load() {
+  const bool gmres = opt_.linear.kind == LinearSolverKind::Gmres;
+  const bool dense = !gmres || opt_.linear.gmres.matvec == GmresMatvec::Dense;
   {
     ScopedTimer t(times_, "assemble");
     rebuild_system();
-    if (!lu_.factorized()) {
+    if (dense && !assembled_) {
       // First step: the whole matrix.
       std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
       for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
       A_ = Eigen::MatrixXd::Zero(nb_, nb_);
       assemble_influence(opt_.kernel, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake, A_);
-    } else if (!rigid_) {
+      assembled_ = true;
+    } else if (dense && !rigid_) {
       // Only blocks between surfaces of different rigid bodies change (their relative position
       // does); blocks within a body are invariant under its rigid motion.
       for (size_t sj = 0; sj < surfaces_.size(); ++sj) {
@@ -309,13 +314,45 @@ void UnsteadySolver::solve_and_load() {
     Eigen::VectorXd rhs(nb_);
     for (int i = 0; i < nb_; ++i)
       rhs(i) = (Vec3(cp_velocity_.col(i)) - freestream_ - Vec3(v_wake.col(i))).dot(Vec3(normals_.col(i)));
-    if (!lu_.factorized()) {
-      lu_.factorize(A_, closed_);
-      if (!(lu_.rcond() > 1e-12))
-        throw NumericalFault(step_, "the influence matrix is singular to working precision (rcond estimate " +
-                                        std::to_string(lu_.rcond()) + "): coincident or overlapping surfaces?");
+    ++linear_.solves;
+    if (!gmres) {
+      if (!lu_.factorized()) {
+        lu_.factorize(A_, closed_);
+        if (!(lu_.rcond() > 1e-12))
+          throw NumericalFault(step_, "the influence matrix is singular to working precision (rcond estimate " +
+                                          std::to_string(lu_.rcond()) + "): coincident or overlapping surfaces?");
+      }
+      G_ = lu_.solve(rhs);
+      linear_.factorizations = lu_.factorizations();
+    } else {
+      // GMRES from the previous step's circulations (G_ still holds them).
+      std::unique_ptr<LinearOperator> op;
+      if (dense) op = std::make_unique<DenseOperator>(A_);
+      else {
+        std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
+        for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
+        op = std::make_unique<InfluenceOperator>(*evaluator_, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake);
+      }
+      if (opt_.linear.gmres.preconditioner == GmresPreconditioner::NearField && (!near_field_ || !rigid_)) {
+        // Bodies in relative motion: their near fields change every step.
+        const auto t0 = std::chrono::steady_clock::now();
+        auto nf = make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
+        linear_.near_field_nonzeros = nf->nonzeros();
+        near_field_ = std::move(nf);
+        linear_.setup_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        ++linear_.factorizations;
+      }
+      if (!gmres_) gmres_ = std::make_unique<Gmres>(nb_, opt_.linear.gmres.restart);
+      GaugedOperator gauged(*op, closed_);
+      GaugedPreconditioner gp(near_field_.get(), closed_, areas_);
+      const Gmres::Result r = gmres_->solve(gauged, &gp, rhs, G_, opt_.linear.gmres.tolerance, opt_.linear.gmres.max_iterations);
+      linear_.last_iterations = r.iterations;
+      linear_.total_iterations += r.iterations;
+      linear_.max_iterations_used = std::max(linear_.max_iterations_used, r.iterations);
+      linear_.last_residual = r.residual;
+      linear_.max_residual = std::max(linear_.max_residual, r.residual);
+      linear_.converged = linear_.converged && r.converged;
     }
-    G_ = lu_.solve(rhs);
     if (!G_.allFinite()) throw NumericalFault(step_, "bound ring circulations became non-finite");
   }
   {

@@ -42,6 +42,8 @@ struct UnsteadyOptions {
   /// compared with direct summation on verify_samples seeded wake nodes.
   int verify_every = 50;
   int verify_samples = 256;
+  /// lu (pinned on closed surfaces) or gmres, started each step from the previous solution.
+  LinearOptions linear;
 };
 
 /// Frames from the outermost (e.g. an aircraft) to the innermost (the rotor hub) of one surface.
@@ -76,7 +78,9 @@ class UnsteadySolver {
   ForceMoment surface_load(size_t s) const;
   int wake_nodes() const;
   int wake_segments() const { return system_.num_wake_segments; }
-  int factorizations() const { return lu_.factorizations(); }
+  int factorizations() const { return opt_.linear.kind == LinearSolverKind::Lu ? lu_.factorizations() : linear_.factorizations; }
+  /// GMRES statistics over all solves (lu: solves and factorisations only).
+  const LinearSummary& linear_summary() const { return linear_; }
   bool rigid() const { return rigid_; }
   /// Number of rigid bodies (distinct frame chains); blocks between different bodies are
   /// recomputed every step, blocks within one body never.
@@ -119,6 +123,10 @@ class UnsteadySolver {
   int num_bodies_ = 0;
   VortexSystem system_;
   Eigen::MatrixXd A_;
+  bool assembled_ = false;  ///< A_ holds the influence matrix (blocks between bodies: of this step)
+  LinearSummary linear_;
+  std::unique_ptr<Gmres> gmres_;
+  std::unique_ptr<Preconditioner> near_field_;
   PinnedLU lu_;  ///< A_ with one ring per closed surface pinned (thesis §4.4), made consistent
   std::vector<ClosedBlock> closed_;  ///< rings of the closed surfaces (global bound order)
   Points cps_, normals_, cp_velocity_;

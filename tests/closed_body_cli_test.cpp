@@ -173,12 +173,6 @@ TEST_F(ClosedCli, BadClosedBodyAndProbeInputIsExitCode2) {
   const Result r = fastwake("check '" + wing.string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_HAS(r.err, wing.string() + ":4: key 'surface[0].closed': generator \"flat-plate\" makes an open (lifting) surface");
-  // GMRES is for steady cases in this version.
-  const fs::path un = write("u.toml", "[simulation]\ntype = \"unsteady\"\nsteps = 2\ndt = 0.1\n[solver]\nlinear = \"gmres\"\n"
-                                      "[[surface]]\nspan = 4.0\nchord = 1.0\n");
-  const Result u = fastwake("check '" + un.string() + "'");
-  EXPECT_EQ(u.code, 2);
-  EXPECT_HAS(u.err, "key 'solver.linear'");
 }
 
 /// A cube sphere written as OBJ with every face's corners as separate vertices (jittered by
@@ -288,6 +282,43 @@ TEST_F(ClosedCli, BodyOfRevolutionCaseWithBothSolvers) {
   // Far up- and downstream of the body the flow is the free stream again.
   EXPECT_NEAR(a(3, 0), 1.0, 0.02);
   EXPECT_NEAR(a(3, 60), 1.0, 0.02);
+}
+
+// Unsteady GMRES (from the previous step's solution) against the pinned LU on the rotor over the
+// fuselage: the same loads at every step, with few products per step.
+TEST_F(ClosedCli, UnsteadyGmresMatchesLu) {
+  const fs::path c = fs::path(FASTWAKE_SOURCE_DIR) / "cases" / "fuselage" / "rotor-over-fuselage.toml";
+  const std::string small = " --set simulation.revolutions=1 --set rotor.dpsi_deg=20 --set rotor.spanwise_panels=6"
+                            " --set rotor.chordwise_panels=2 --set fuselage.axial_panels=12"
+                            " --set fuselage.circumferential_panels=8 --set output.vtk=false";
+  ASSERT_EQ(fastwake("run '" + c.string() + "' --quiet --out '" + (dir_ / "lu").string() + "'" + small).code, 0);
+  ASSERT_EQ(fastwake("run '" + c.string() + "' --quiet --out '" + (dir_ / "gm").string() + "'" + small +
+                     " --set solver.linear=gmres --set solver.gmres.tolerance=1e-12").code, 0);
+  auto table = [](const fs::path& f) {
+    std::ifstream in(f);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::vector<double>> rows;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      rows.emplace_back();
+      for (std::string x; std::getline(ss, x, ',');) rows.back().push_back(std::stod(x));
+    }
+    return rows;
+  };
+  const auto a = table(dir_ / "lu" / "loads.csv"), b = table(dir_ / "gm" / "loads.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), 19u);
+  double scale = 0;
+  for (const auto& r : a)
+    for (double v : r) scale = std::max(scale, std::abs(v));
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t k = 2; k < a[i].size(); ++k)
+      EXPECT_NEAR(b[i][k], a[i][k], 1e-9 * std::max(1.0, std::abs(a[i][k])) + 1e-12) << "step " << i << " column " << k;
+  const auto sj = nlohmann::json::parse(slurp(dir_ / "gm" / "summary.json"));
+  EXPECT_TRUE(sj["solver"]["gmres"]["converged"].get<bool>());
+  EXPECT_EQ(sj["solver"]["gmres"]["solves"], 19);
+  EXPECT_LT(sj["solver"]["gmres"]["max_iterations_used"].get<int>(), 60);
 }
 
 }  // namespace
