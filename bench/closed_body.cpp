@@ -7,6 +7,7 @@
 // area-weighted RMS of the surface velocity against 1.5·P_t(V∞), as in tests/closed_body_test.cpp.
 //
 //   closed_body [--divisions 13,26,52] [--methods lu,gmres-dense,...] [--json FILE] [--lu-max P]
+//               [--fmm-tolerance T]   (the treecode's tolerance for the products and the loads; 1e-6)
 // Methods: lu, gmres-dense-none, gmres-dense-nf, gmres-fmm-none, gmres-fmm-nf. LU and the dense
 // products are skipped above --lu-max panels (default 20000: 8P² bytes twice, 6.6 GB at 20k).
 #include <sys/resource.h>
@@ -49,7 +50,7 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-Row run(int divisions, const std::string& method) {
+Row run(int divisions, const std::string& method, double fmm_tolerance) {
   SphereParams p;
   p.mesh = SphereMesh::CubeSphere;
   p.cube_divisions = divisions;
@@ -57,13 +58,15 @@ Row run(int divisions, const std::string& method) {
   opt.placement = LatticePlacement::MeshCoincident;
   opt.kernel.model = CoreModel::Singular;
   opt.evaluator = EvaluatorKind::Auto;  // loads and matrix-free products: treecode at these sizes
+  opt.tree.tolerance = fmm_tolerance;
   opt.wake_length = 1.0;
   if (method != "lu") {
     opt.linear.kind = LinearSolverKind::Gmres;
     opt.linear.gmres.matvec = method.find("fmm") != std::string::npos ? GmresMatvec::Fast : GmresMatvec::Dense;
     opt.linear.gmres.preconditioner =
         method.substr(method.size() - 2) == "nf" ? GmresPreconditioner::NearField : GmresPreconditioner::None;
-    // The product through the treecode is accurate to ~1e-6: ask GMRES for what it can reach.
+    // The treecode product is a fixed linear operator, so GMRES converges on it to any
+    // tolerance; 1e-6 is far below the discretisation error either way.
     opt.linear.gmres.tolerance = opt.linear.gmres.matvec == GmresMatvec::Fast ? 1e-6 : 1e-8;
   }
   ReferenceValues ref;
@@ -107,6 +110,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> methods{"lu", "gmres-dense-none", "gmres-dense-nf", "gmres-fmm-none", "gmres-fmm-nf"};
   std::string json_file;
   int lu_max = 20000;
+  double fmm_tolerance = 1e-6;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -114,8 +118,9 @@ int main(int argc, char** argv) {
     else if (a == "--methods" && has) methods = split(argv[++i]);
     else if (a == "--json" && has) json_file = argv[++i];
     else if (a == "--lu-max" && has) lu_max = std::stoi(argv[++i]);
+    else if (a == "--fmm-tolerance" && has) fmm_tolerance = std::stod(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: closed_body [--divisions 13,26,52] [--methods lu,gmres-fmm-nf,...] [--json FILE] [--lu-max P]\n");
+      std::fprintf(stderr, "usage: closed_body [--divisions 13,26,52] [--methods lu,gmres-fmm-nf,...] [--json FILE] [--lu-max P] [--fmm-tolerance T]\n");
       return 2;
     }
   }
@@ -131,7 +136,9 @@ int main(int argc, char** argv) {
       const pid_t pid = fork();
       if (pid == 0) {
         close(fd[0]);
-        const std::string s = to_json(run(div, m)).dump();
+        nlohmann::json j = to_json(run(div, m, fmm_tolerance));
+        j["fmm_tolerance"] = fmm_tolerance;
+        const std::string s = j.dump();
         if (write(fd[1], s.data(), s.size()) < 0) _exit(1);
         close(fd[1]);
         _exit(0);
