@@ -224,11 +224,12 @@ std::string describe_case(const CaseSpec& c) {
     }
   }
   os << "  " << panels << " bound panels in all\n";
-  if (c.linear == "gmres")
+  if (c.linear == "gmres") {
     os << "  gmres: tolerance " << resolved_gmres(c).tolerance << ", restart " << c.gmres_restart << ", at most "
-       << c.gmres_max_iterations << " products, matvec " << c.gmres_matvec << ", preconditioner " << c.gmres_preconditioner
-       << (c.gmres_preconditioner == "near-field" ? " (radius " + std::to_string(c.gmres_near_radius) + " panel sizes)" : "")
-       << "\n";
+       << c.gmres_max_iterations << " products, matvec " << c.gmres_matvec << ", preconditioner " << c.gmres_preconditioner;
+    if (c.gmres_preconditioner == "near-field") os << " (radius " << c.gmres_near_radius << " panel sizes)";
+    os << "\n";
+  }
   if (c.probes.cols() > 0) os << "  " << c.probes.cols() << " velocity probes (probes.csv)\n";
   return os.str();
 }
