@@ -2,9 +2,24 @@
 // against LU, and the closed-surface treatment of a singular, slightly inconsistent system.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdlib>
 #include <random>
 
 #include "solvers/linear.hpp"
+
+// Counts heap allocations while `counting` is set: malloc itself is interposed (glibc), since
+// Eigen allocates with std::malloc, not operator new.
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  if (counting) ++allocations;
+  return __libc_malloc(n);
+}
 
 namespace fastwake {
 namespace {
@@ -54,6 +69,24 @@ TEST(Gmres, MatchesLuWithAndWithoutRestartsAndPreconditioner) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.iterations, 3);
   EXPECT_NEAR(r.residual, (b - A * x).norm() / b.norm(), 1e-12);
+}
+
+// The iteration takes its scratch space from the Gmres object: with a dense product and no
+// preconditioner (neither allocates) a whole solve, restarts included, allocates nothing.
+TEST(Gmres, SolveAllocatesNothing) {
+  const int n = 120;
+  const Eigen::MatrixXd A = random_matrix(n, 3);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+  DenseOperator op(A);
+  Gmres g(n, 8);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  allocations = 0;
+  counting = true;
+  const Gmres::Result r = g.solve(op, nullptr, b, x, 1e-12, 500);
+  counting = false;
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 8) << "the solve should have restarted";
+  EXPECT_EQ(allocations.load(), 0) << "heap allocations inside Gmres::solve";
 }
 
 // A "closed block" system: rows/columns 0…k−1 form a block whose columns sum to zero (A·1_b = 0),
