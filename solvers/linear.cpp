@@ -131,12 +131,8 @@ Gmres::Result Gmres::solve(LinearOperator& A, Preconditioner* M, const Eigen::Ve
 
 ClosedBlock closed_block(int first, int count, const Eigen::VectorXd& areas) {
   Eigen::Index k = 0;
-  areas.segment(first, count).maxCoeff(&k);
+  areas.maxCoeff(&k);
   return {first, count, first + static_cast<int>(k)};
-}
-
-void remove_closed_means(const std::vector<ClosedBlock>& blocks, Eigen::VectorXd& x) {
-  for (const ClosedBlock& c : blocks) x.segment(c.first, c.count).array() -= x.segment(c.first, c.count).mean();
 }
 
 void PinnedLU::factorize(const Eigen::MatrixXd& A, const std::vector<ClosedBlock>& blocks) {
@@ -151,7 +147,6 @@ void PinnedLU::factorize(Eigen::MatrixXd&& A, const std::vector<ClosedBlock>& bl
 
 void PinnedLU::finish(const std::vector<ClosedBlock>& blocks) {
   blocks_ = blocks;
-  const Eigen::Index n = m_.rows();
   // Keep the true rows of the pinned rings for the left null vectors, then pin: row r → d·e_r.
   std::vector<Eigen::VectorXd> rows;
   for (const ClosedBlock& c : blocks_) {
@@ -179,7 +174,6 @@ void PinnedLU::finish(const std::vector<ClosedBlock>& blocks) {
     for (size_t c = 0; c < nb; ++c)
       W_(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(c)) =
           w_[b].segment(blocks_[c].first, blocks_[c].count).sum();
-  (void)n;
 }
 
 Eigen::VectorXd PinnedLU::solve(const Eigen::VectorXd& b) {

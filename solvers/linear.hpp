@@ -133,11 +133,9 @@ struct ClosedBlock {
   int pinned = 0;
 };
 
-/// The block of rings [first, first + count) with the largest of `areas` pinned.
+/// The block of rings [first, first + count); `areas` (count entries: the block's ring areas)
+/// picks the pinned ring, the largest.
 ClosedBlock closed_block(int first, int count, const Eigen::VectorXd& areas);
-
-/// Subtracts each closed block's mean.
-void remove_closed_means(const std::vector<ClosedBlock>& blocks, Eigen::VectorXd& x);
 
 /// Why the closed-body system needs more than a pin: A·1_b = 0 for the constant on every closed
 /// surface b, so A has a left null vector w_b too, but the discrete right-hand side is not exactly

@@ -46,7 +46,7 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
     areas.segment(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].areas;
   }
   for (size_t s = 0; s < ns; ++s)
-    if (sol.surfaces[s].closed) sol.closed.push_back(closed_block(sys.bound_offset[s], sol.lattices[s].num_rings(), areas));
+    if (sol.surfaces[s].closed) sol.closed.push_back(closed_block(sys.bound_offset[s], sol.lattices[s].num_rings(), sol.lattices[s].areas));
 
   auto eval = make_evaluator(opt.evaluator, opt.kernel, &opt.tree);
   const bool gmres = opt.linear.kind == LinearSolverKind::Gmres;

@@ -49,8 +49,7 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
     offset_.push_back(nb_);
     // Closed surfaces: rings on the mesh, control points at centroids (no chordwise structure).
     body_lattices_.push_back(build_lattice(s, s.closed ? LatticePlacement::MeshCoincident : opt_.placement));
-    if (s.closed) closed_.push_back(closed_block(0, body_lattices_.back().num_rings(), body_lattices_.back().areas));
-    if (s.closed) closed_.back().first = nb_, closed_.back().pinned += nb_;
+    if (s.closed) closed_.push_back(closed_block(nb_, body_lattices_.back().num_rings(), body_lattices_.back().areas));
     nb_ += body_lattices_.back().num_rings();
   }
   lattices_ = body_lattices_;

@@ -99,7 +99,7 @@ TEST(ClosedSystem, PinnedLuAndGaugedGmresSolveTheSameConsistentSystem) {
   for (int i = 0; i < n; ++i) A(i, k - 1) = -A.row(i).head(k - 1).sum();  // block columns sum to 0
   ASSERT_LT((A.leftCols(k).rowwise().sum()).norm(), 1e-12);
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, 0.5, -1.0);
-  const std::vector<ClosedBlock> blocks{closed_block(0, k, Eigen::VectorXd::LinSpaced(n, 1.0, 2.0))};
+  const std::vector<ClosedBlock> blocks{closed_block(0, k, Eigen::VectorXd::LinSpaced(k, 1.0, 2.0))};
   EXPECT_EQ(blocks[0].pinned, k - 1) << "the largest 'area' is pinned";
 
   PinnedLU lu;
