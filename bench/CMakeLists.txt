@@ -9,3 +9,6 @@ target_link_libraries(fma_peak PRIVATE benchmark::benchmark OpenMP::OpenMP_CXX f
 
 add_executable(operator_benchmark operator_benchmark.cpp)
 target_link_libraries(operator_benchmark PRIVATE fastwake_fmm benchmark::benchmark fastwake_warnings)
+
+add_executable(closed_body closed_body.cpp)
+target_link_libraries(closed_body PRIVATE fastwake_solvers nlohmann_json::nlohmann_json fastwake_warnings)

@@ -1,12 +1,15 @@
 #include "solvers/unsteady.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
 #include <stdexcept>
 
+#include "core/closed_body.hpp"
 #include "solvers/faults.hpp"
+#include "solvers/near_field.hpp"
 
 namespace fastwake {
 
@@ -44,7 +47,9 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
   evaluator_ = make_evaluator(opt_.evaluator, opt_.kernel, &opt_.tree);
   for (const Surface& s : surfaces_) {
     offset_.push_back(nb_);
-    body_lattices_.push_back(build_lattice(s, opt_.placement));
+    // Closed surfaces: rings on the mesh, control points at centroids (no chordwise structure).
+    body_lattices_.push_back(build_lattice(s, s.closed ? LatticePlacement::MeshCoincident : opt_.placement));
+    if (s.closed) closed_.push_back(closed_block(nb_, body_lattices_.back().num_rings(), body_lattices_.back().areas));
     nb_ += body_lattices_.back().num_rings();
   }
   lattices_ = body_lattices_;
@@ -132,6 +137,16 @@ void UnsteadySolver::wake_velocity(Points& u) {
   if (verify_now_) verify(x, u);
   u.colwise() += freestream_;
   if (!u.allFinite()) throw NumericalFault(step_ + 1, "wake node velocities became non-finite");
+}
+
+void UnsteadySolver::velocity_at(const Points& x, Points& u) {
+  std::vector<Eigen::VectorXd> bound;
+  for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
+  const Eigen::VectorXd G = gather_circulations(system_, bound, wakes_);
+  Segments segs;
+  system_.fill_segments(G, opt_.rc_bound, opt_.rc_wake, segs);
+  evaluator_->induced_velocity(segs, x, u);
+  u.colwise() += freestream_;
 }
 
 void UnsteadySolver::verify(const Points& x, const Points& u) {
@@ -252,16 +267,19 @@ void UnsteadySolver::advance() {
 }
 
 void UnsteadySolver::solve_and_load() {
+  const bool gmres = opt_.linear.kind == LinearSolverKind::Gmres;
+  const bool dense = !gmres || opt_.linear.gmres.matvec == GmresMatvec::Dense;
   {
     ScopedTimer t(times_, "assemble");
     rebuild_system();
-    if (!lu_.factorized()) {
+    if (dense && !assembled_) {
       // First step: the whole matrix.
       std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
       for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
       A_ = Eigen::MatrixXd::Zero(nb_, nb_);
       assemble_influence(opt_.kernel, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake, A_);
-    } else if (!rigid_) {
+      assembled_ = true;
+    } else if (dense && !rigid_) {
       // Only blocks between surfaces of different rigid bodies change (their relative position
       // does); blocks within a body are invariant under its rigid motion.
       for (size_t sj = 0; sj < surfaces_.size(); ++sj) {
@@ -295,13 +313,45 @@ void UnsteadySolver::solve_and_load() {
     Eigen::VectorXd rhs(nb_);
     for (int i = 0; i < nb_; ++i)
       rhs(i) = (Vec3(cp_velocity_.col(i)) - freestream_ - Vec3(v_wake.col(i))).dot(Vec3(normals_.col(i)));
-    if (!lu_.factorized()) {
-      lu_.factorize(A_);
-      if (!(lu_.rcond() > 1e-12))
-        throw NumericalFault(step_, "the influence matrix is singular to working precision (rcond estimate " +
-                                        std::to_string(lu_.rcond()) + "): coincident or overlapping surfaces?");
+    ++linear_.solves;
+    if (!gmres) {
+      if (!lu_.factorized()) {
+        lu_.factorize(A_, closed_);
+        if (!(lu_.rcond() > 1e-12))
+          throw NumericalFault(step_, "the influence matrix is singular to working precision (rcond estimate " +
+                                          std::to_string(lu_.rcond()) + "): coincident or overlapping surfaces?");
+      }
+      G_ = lu_.solve(rhs);
+      linear_.factorizations = lu_.factorizations();
+    } else {
+      // GMRES from the previous step's circulations (G_ still holds them).
+      std::unique_ptr<LinearOperator> op;
+      if (dense) op = std::make_unique<DenseOperator>(A_);
+      else {
+        std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
+        for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
+        op = std::make_unique<InfluenceOperator>(*evaluator_, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake);
+      }
+      if (opt_.linear.gmres.preconditioner == GmresPreconditioner::NearField && (!near_field_ || !rigid_)) {
+        // Bodies in relative motion: their near fields change every step.
+        const auto t0 = std::chrono::steady_clock::now();
+        auto nf = make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
+        linear_.near_field_nonzeros = nf->nonzeros();
+        near_field_ = std::move(nf);
+        linear_.setup_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        ++linear_.factorizations;
+      }
+      if (!gmres_) gmres_ = std::make_unique<Gmres>(nb_, opt_.linear.gmres.restart);
+      GaugedOperator gauged(*op, closed_);
+      GaugedPreconditioner gp(near_field_.get(), closed_, areas_);
+      const Gmres::Result r = gmres_->solve(gauged, &gp, rhs, G_, opt_.linear.gmres.tolerance, opt_.linear.gmres.max_iterations);
+      linear_.last_iterations = r.iterations;
+      linear_.total_iterations += r.iterations;
+      linear_.max_iterations_used = std::max(linear_.max_iterations_used, r.iterations);
+      linear_.last_residual = r.residual;
+      linear_.max_residual = std::max(linear_.max_residual, r.residual);
+      linear_.converged = linear_.converged && r.converged;
     }
-    G_ = lu_.solve(rhs);
     if (!G_.allFinite()) throw NumericalFault(step_, "bound ring circulations became non-finite");
   }
   {
@@ -317,6 +367,23 @@ void UnsteadySolver::solve_and_load() {
     rel.colwise() += freestream_;
     const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;
     loads_ = pressure_jump_loads(system_, Gall, normals_, areas_, cps_, rel, dGdt, ref_);
+    // Closed surfaces: steady Bernoulli with the surface velocity (∂Φ/∂t left out, see
+    // core/closed_body.cpp); force −q·Cp·A·n at the control point, dcp = Cp.
+    const double q = ref_.dynamic_pressure();
+    for (size_t s = 0; s < surfaces_.size(); ++s) {
+      if (!surfaces_[s].closed) continue;
+      const int o = offset_[s], n = lattices_[s].num_rings();
+      Points onset = -cp_velocity_.middleCols(o, n);
+      onset.colwise() += freestream_;
+      const ClosedSurfaceFlow f = closed_surface_flow(lattices_[s], G_.segment(o, n), rel.middleCols(o, n), onset, ref_.velocity);
+      for (int k = 0; k < n; ++k) {
+        const int i = o + k;
+        const Vec3 force = -q * f.cp(k) * areas_(i) * Vec3(normals_.col(i));
+        loads_.force.col(i) = force;
+        loads_.moment.col(i) = Vec3(cps_.col(i)).cross(force);
+        loads_.dcp(i) = f.cp(k);
+      }
+    }
     if (!loads_.force.allFinite()) throw NumericalFault(step_, "panel loads became non-finite");
   }
 }
