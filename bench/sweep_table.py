@@ -1,0 +1,42 @@
+#!/usr/bin/env python3
+"""Prints the Markdown tables of bench/README.md from evaluator_sweep JSON files.
+
+    bench/sweep_table.py sweep-1e-6.json [more.json ...]
+
+One table of times, speed-ups and errors, and one of the FMM's phases, per file, rows in the
+order of the files' entries.
+"""
+import json
+import sys
+
+
+def g(x, fmt):
+    return "–" if x is None else format(x, fmt)
+
+
+for path in sys.argv[1:]:
+    rows = json.load(open(path))
+    if not rows:
+        continue
+    r0 = rows[0]
+    print(f"{path}: geometry {r0['geometry']}, tolerance {r0['tolerance']:g}, {r0['threads']} threads\n")
+    print("| segments | targets | direct [s] | treecode [s] | FMM [s] | treecode × | FMM × "
+          "| treecode rel. L2 | FMM rel. L2 | FMM max rel. | p, θ | peak RSS [MB] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        d, t, f = r["direct_s"], r["treecode_s"], r["fmm_s"]
+        star = "*" if r["direct_sampled"] else ""
+        print(f"| {r['n_segments']:,} | {r['n_targets']:,} | {d:.4g}{star} | {g(t, '.4g')} | {f:.4g} "
+              f"| {g(None if t is None else d / t, '.2f')} | {d / f:.2f} | {g(r['treecode_rel_l2'], '.1e')} "
+              f"| {r['fmm_rel_l2']:.1e} | {r['fmm_max_rel']:.1e} | {r['fmm']['order']}, {r['fmm']['theta']:g} "
+              f"| {r['peak_rss_mb']:.0f} |")
+    print()
+    print("| segments | tree build | lists | P2M | M2M | M2L | L2L | L2P | near (P2P + leaf M2P) "
+          "| M2L ops | near pairs / target |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        p, f = r["fmm_phases"], r["fmm"]
+        print(f"| {r['n_segments']:,} | {p['tree_build_s']:.3g} | {p['lists_s']:.3g} | {p['p2m_s']:.3g} "
+              f"| {p['m2m_s']:.3g} | {p['m2l_s']:.3g} | {p['l2l_s']:.3g} | {p['l2p_s']:.3g} | {p['near_s']:.3g} "
+              f"| {f['m2l']:,} | {f['near_pairs'] / r['n_targets']:,.0f} |")
+    print()
