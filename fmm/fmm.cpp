@@ -108,6 +108,17 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   stats_ = {};
   out.setZero(3, targets.cols());
   if (targets.cols() == 0 || segments.size() == 0) return;
+  // Few targets (the control points or load points of a small lattice against a long wake): the
+  // moments alone cost about 0.75·term_count(p) P2P interactions per segment (P2M: ⌈(p + 1)/2⌉
+  // Gauss points × term_count(p) terms × 6 flops against ≈ 55 flops per interaction), plus the
+  // trees, so summing directly is cheaper and exact.
+  if (targets.cols() < 100 + 3 * term_count(params_.order) / 4) {
+    const auto t0 = Clock::now();
+    DirectEvaluator(kernel_).induced_velocity(segments, targets, out);
+    stats_.near_s = seconds_since(t0);
+    stats_.near_pairs = static_cast<long>(segments.size()) * static_cast<long>(targets.cols());
+    return;
+  }
 
   // Trees and lists.
   auto t0 = Clock::now();

@@ -22,6 +22,9 @@
 // 32-target leaf sphere would give (measured: 2.5× fewer near pairs on the rotor wake).
 // Every (target, segment) pair is covered exactly once.
 //
+// Evaluations with fewer than 100 + 0.75·term_count(p) targets are summed directly (exact, and
+// cheaper than the multipoles' set-up).
+//
 // Determinism: the traversal is serial and each target cell's interaction lists keep its order;
 // every phase runs OpenMP-parallel over cells that own their outputs, and every target sums its
 // contributions in the same order for any thread count. Hot loops allocate nothing.
