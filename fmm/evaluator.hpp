@@ -43,9 +43,11 @@ class DirectEvaluator final : public VelocityEvaluator {
 struct TreecodeOptions;  // fmm/treecode.hpp
 
 /// "auto": direct summation below this many interactions (segments × targets) per evaluation,
-/// the FMM above. Measured break-even on the rotor-wake sweep at tolerance 1e-6
-/// (bench/README.md): ≈ 1.5e4 segments × 7.5e3 targets.
-inline constexpr double kAutoBreakEvenInteractions = 1e8;
+/// the FMM above. Measured on the rotor-wake sweep at tolerance 1e-6 with the AVX-512 direct
+/// kernel (bench/README.md): the FMM takes 1.5× as long as direct summation at
+/// 2e4 segments × 1e4 targets and is 3.7× faster at 1e5 × 5e4; its gain grows about linearly
+/// with N, so the break-even is near 3e4 segments × 1.5e4 targets ≈ 5e8 interactions.
+inline constexpr double kAutoBreakEvenInteractions = 5e8;
 
 /// The evaluator of `kind` with the shared kernel; `tree` holds the fast evaluators' accuracy
 /// options (nullptr: defaults, relative tolerance 1e-6).

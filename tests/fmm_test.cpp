@@ -316,8 +316,8 @@ TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
   a->induced_velocity(s, t, va);
   direct.induced_velocity(s, t, vb);
   EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
-  static_assert(kAutoBreakEvenInteractions > 2e5 && kAutoBreakEvenInteractions < 1.2e8);
-  cloud(20000, 6000, s, t);  // 1.2e8 interactions: the FMM, bit for bit
+  static_assert(kAutoBreakEvenInteractions > 2e5 && kAutoBreakEvenInteractions < 6e8);
+  cloud(40000, 15000, s, t);  // 6e8 interactions: the FMM, bit for bit
   a->induced_velocity(s, t, va);
   fast.induced_velocity(s, t, vb);
   EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
