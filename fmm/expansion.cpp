@@ -170,30 +170,33 @@ void SegmentExpansion::p2m(const SegmentRange& s, const Vec3& c, double* M, doub
   }
 }
 
-// The shift factorises into three one-dimensional binomial shifts (x, then y, then z), each
-// closed within |k| ≤ p: O(p⁴) instead of O(p⁶), exact.
-void SegmentExpansion::m2m(const double* child, const Vec3& cc, const Vec3& pc, double* parent, double* scratch) const {
-  const int nm = moment_terms(), n1 = p_ + 1;
+// M2M and L2L both factorise into three one-dimensional binomial shifts by t (x, then y, then z),
+// each closed within |k| ≤ p: O(p⁴) instead of O(p⁶), exact. Moments gather from lower indices,
+//   M'_k = Σ_{j ≤ k_a} M_{k − j e_a} · t_a^j / j!,
+// local expansions (polynomials re-centred) from higher ones,
+//   U'_j = Σ_{s ≥ 0} U_{j + s e_a} · (j_a + s)! / j_a! · t_a^s / s!.
+void SegmentExpansion::shift_axes(const double* in, const Vec3& t, bool local, double* out, double* scratch) const {
+  const int n = term_count(p_), n1 = p_ + 1;
   double* A = scratch;
-  double* B = scratch + 3 * nm;
-  double* pw = scratch + 6 * nm;  // t_a^j / j!, 3 rows of p + 1
-  const Vec3 t = cc - pc;
+  double* B = scratch + 3 * n;
+  double* pw = scratch + 6 * n;  // t_a^j / j!, 3 rows of p + 1
   for (int a = 0; a < 3; ++a) {
     pw[a * n1] = 1;
     for (int j = 1; j <= p_; ++j) pw[a * n1 + j] = pw[a * n1 + j - 1] * t[a] / j;
   }
-  const double* src = child;
+  const double* src = in;
   for (int a = 0; a < 3; ++a) {
-    double* dst = a == 1 ? A : B;  // child → B → A → B
-    for (int i = 0; i < nm; ++i) {
+    double* dst = a == 1 ? A : B;  // in → B → A → B
+    for (int i = 0; i < n; ++i) {
       const auto k = static_cast<size_t>(i);
       int l[3] = {kx_[k], ky_[k], kz_[k]};
-      const int ka = l[a];
+      const int ka = l[a], terms = local ? p_ - (l[0] + l[1] + l[2]) : ka;
       double sx = 0, sy = 0, sz = 0;
-      for (int j = 0; j <= ka; ++j) {
-        l[a] = ka - j;
+      for (int j = 0; j <= terms; ++j) {
+        l[a] = local ? ka + j : ka - j;
         const int li = term_index(l[0], l[1], l[2]);
-        const double f = pw[a * n1 + j];
+        const double f = local ? pw[a * n1 + j] * factorial_[static_cast<size_t>(ka + j)] / factorial_[static_cast<size_t>(ka)]
+                               : pw[a * n1 + j];
         sx += src[3 * li + 0] * f;
         sy += src[3 * li + 1] * f;
         sz += src[3 * li + 2] * f;
@@ -204,7 +207,11 @@ void SegmentExpansion::m2m(const double* child, const Vec3& cc, const Vec3& pc, 
     }
     src = dst;
   }
-  for (int i = 0; i < 3 * nm; ++i) parent[i] += B[i];
+  for (int i = 0; i < 3 * n; ++i) out[i] += B[i];
+}
+
+void SegmentExpansion::m2m(const double* child, const Vec3& cc, const Vec3& pc, double* parent, double* scratch) const {
+  shift_axes(child, cc - pc, false, parent, scratch);
 }
 
 void SegmentExpansion::curl_form(const double* M, double* Q) const {
@@ -410,41 +417,8 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
   m2l_pairs(local_terms(), m2l_begin_.data(), m2l_m_.data(), m2l_n_.data(), inv_index_factorial_.data(), D, qt, U);
 }
 
-// Re-centring a polynomial factorises into three one-dimensional shifts (x, then y, then z):
-//   U'_j = Σ_{k ≥ 0} U_{j + k e_a} · (j_a + k)! / j_a! · t_a^k / k!,   t = child − parent.
 void SegmentExpansion::l2l(const double* parent, const Vec3& pc, const Vec3& cc, double* child, double* scratch) const {
-  const int nl = local_terms(), n1 = p_ + 1;
-  double* A = scratch;
-  double* B = scratch + 3 * nl;
-  double* pw = scratch + 6 * nl;  // t_a^k / k!, 3 rows of p + 1
-  const Vec3 t = cc - pc;
-  for (int a = 0; a < 3; ++a) {
-    pw[a * n1] = 1;
-    for (int k = 1; k <= p_; ++k) pw[a * n1 + k] = pw[a * n1 + k - 1] * t[a] / k;
-  }
-  const double* src = parent;
-  for (int a = 0; a < 3; ++a) {
-    double* dst = a == 1 ? A : B;  // parent → B → A → B
-    for (int i = 0; i < nl; ++i) {
-      const auto k = static_cast<size_t>(i);
-      int l[3] = {kx_[k], ky_[k], kz_[k]};
-      const int ja = l[a], room = p_ - (l[0] + l[1] + l[2]);
-      double sx = 0, sy = 0, sz = 0;
-      for (int s = 0; s <= room; ++s) {
-        l[a] = ja + s;
-        const int li = term_index(l[0], l[1], l[2]);
-        const double f = pw[a * n1 + s] * factorial_[static_cast<size_t>(ja + s)] / factorial_[static_cast<size_t>(ja)];
-        sx += src[3 * li + 0] * f;
-        sy += src[3 * li + 1] * f;
-        sz += src[3 * li + 2] * f;
-      }
-      dst[3 * i + 0] = sx;
-      dst[3 * i + 1] = sy;
-      dst[3 * i + 2] = sz;
-    }
-    src = dst;
-  }
-  for (int i = 0; i < 3 * nl; ++i) child[i] += B[i];
+  shift_axes(parent, cc - pc, true, child, scratch);
 }
 
 void SegmentExpansion::l2p(const double* U, const Vec3& z, const double* tx, const double* ty, const double* tz,

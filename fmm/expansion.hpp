@@ -100,6 +100,9 @@ class SegmentExpansion {
 
  private:
   static constexpr int kP2MChunk = 32;  // segments per P2M batch (scratch size)
+  /// Adds to `out` the term_count(p) vector coefficients `in` shifted by t (M2M: local = false;
+  /// L2L: local = true). Scratch of 6·term_count(p) + 3(p + 1).
+  void shift_axes(const double* in, const Vec3& t, bool local, double* out, double* scratch) const;
 
   int p_;
   std::vector<double> gl_nodes_, gl_weights_;
