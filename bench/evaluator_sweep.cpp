@@ -2,11 +2,13 @@
 //
 //   evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake|random|rings --tolerance 1e-6
 //                   [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T]
-//                   [--leaf-size L] [--skip-treecode] --json FILE
+//                   [--leaf-size L] [--min-far-size M] [--segment-split F] [--skip-treecode] --json FILE
+//   evaluator_sweep --geometry vtp --files a.vtp[,b.vtp…] [--core-radius RC] … --json FILE
 //
 // --core-fraction sets TreecodeOptions::core_fraction (the core criterion's ε as a fraction of the
 // tolerance; default 1/30), --order, --theta and --leaf-size override the tolerance-driven choices of both fast
-// evaluators (to measure error against order), --skip-treecode leaves the treecode out.
+// evaluators (to measure error against order), --min-far-size the smallest multipole cell,
+// --segment-split TreecodeOptions::segment_split (default 0, off), --skip-treecode leaves the treecode out.
 // For each size N (number of segments) it builds the geometry, times DirectEvaluator,
 // TreecodeEvaluator and FmmEvaluator (tolerance-driven defaults) on the same segments and targets —
 // one warm-up call each, then the median wall time of `repeats` calls — and compares the results:
@@ -31,6 +33,11 @@
 //   random      N segments of length ≤ 0.17 in the unit box, Γ ∈ [−1, 1], rc ∈ [0, 0.005];
 //               targets = the start points of every second segment (N/2).
 //   rings       coaxial rings of radius 1, spacing 0.05, rc = 0.01; targets = every second ring node.
+//   vtp         a wake written by a FastWake run: `--files a.vtp,b.vtp` names the `*_wake_NNNNNN.vtp`
+//               files of one output step (vtk/ of the run's output directory), `--core-radius` the
+//               case's solver.core_radius (default 0.005715, the Caradonna–Tung cases'). The ring
+//               panels' shared edges are merged into segments with the difference of the ring
+//               circulations G, as in the solver; targets = the wake nodes. --sizes is not used.
 #include <nlohmann/json.hpp>
 #include <omp.h>
 #include <sys/resource.h>
@@ -41,7 +48,9 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <numeric>
+#include <sstream>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -148,6 +157,69 @@ Problem rings(long n) {
   return p;
 }
 
+// The text between the opening tag of the DataArray named `name` (or the first DataArray after
+// `<Points>` when name is empty) and its closing tag, in a FastWake ASCII .vtp file.
+std::string data_array(const std::string& xml, const std::string& name, const std::string& file) {
+  size_t at = name.empty() ? xml.find("<Points>") : xml.find("Name=\"" + name + "\"");
+  if (at != std::string::npos) at = xml.find('>', name.empty() ? xml.find("<DataArray", at) : at);
+  const size_t end = at == std::string::npos ? at : xml.find("</DataArray>", at);
+  if (end == std::string::npos)
+    throw std::runtime_error(file + ": no DataArray " + (name.empty() ? std::string("of Points") : name));
+  return xml.substr(at + 1, end - at - 1);
+}
+
+template <class T>
+std::vector<T> numbers(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<T> v;
+  for (T x; in >> x;) v.push_back(x);
+  return v;
+}
+
+// A wake from FastWake's VTK output: each ring panel (a polygon with circulation G) contributes G
+// along its edges in its node order; edges shared by two panels are merged (Γ = G₁ − G₂), as the
+// solver's wake segments are. Targets = the points.
+Problem vtp_wake(const std::vector<std::string>& files, double core_radius) {
+  Problem p;
+  std::vector<Vec3> nodes;
+  for (const std::string& file : files) {
+    std::ifstream f(file);
+    if (!f) throw std::runtime_error(file + ": cannot read");
+    std::stringstream buf;
+    buf << f.rdbuf();
+    const std::string xml = buf.str();
+    const auto xyz = numbers<double>(data_array(xml, "", file));
+    const auto conn = numbers<long>(data_array(xml, "connectivity", file));
+    const auto offsets = numbers<long>(data_array(xml, "offsets", file));
+    const auto g = numbers<double>(data_array(xml, "G", file));
+    if (xyz.size() % 3 != 0 || g.size() != offsets.size() || (!offsets.empty() && offsets.back() != long(conn.size())))
+      throw std::runtime_error(file + ": inconsistent Points/connectivity/offsets/G arrays");
+    const long base = static_cast<long>(nodes.size());
+    for (size_t i = 0; i + 2 < xyz.size(); i += 3) nodes.emplace_back(xyz[i], xyz[i + 1], xyz[i + 2]);
+    std::map<std::pair<long, long>, double> edges;  // (lower node, higher node) → Γ from lower to higher
+    long first = 0;
+    for (size_t c = 0; c < offsets.size(); ++c) {
+      const long last = offsets[c];
+      for (long k = first; k < last; ++k) {
+        const long a = conn[size_t(k)], b = conn[size_t(k + 1 < last ? k + 1 : first)];
+        if (a < 0 || b < 0 || a >= long(xyz.size() / 3) || b >= long(xyz.size() / 3))
+          throw std::runtime_error(file + ": connectivity refers to a missing point");
+        if (a != b) edges[{std::min(a, b), std::max(a, b)}] += a < b ? g[c] : -g[c];
+      }
+      first = last;
+    }
+    for (const auto& [e, gamma] : edges) {
+      if (gamma == 0) continue;
+      const size_t k = p.segments.size();
+      p.segments.resize(k + 1);
+      p.segments.set(k, nodes[size_t(base + e.first)], nodes[size_t(base + e.second)], gamma, core_radius);
+    }
+  }
+  p.targets.resize(3, Eigen::Index(nodes.size()));
+  for (size_t i = 0; i < nodes.size(); ++i) p.targets.col(Eigen::Index(i)) = nodes[i];
+  return p;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -175,7 +247,9 @@ double peak_rss_mb() {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "evaluator_sweep: " << why
             << "\nusage: evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake|random|rings --tolerance 1e-6"
-               " [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T] [--leaf-size L] [--skip-treecode] --json FILE\n";
+               " [--repeats 5] [--threads N] [--core-fraction F] [--order P] [--theta T] [--leaf-size L] [--min-far-size M] [--segment-split F]"
+               " [--skip-treecode] --json FILE\n"
+               "       evaluator_sweep --geometry vtp --files a.vtp[,b.vtp...] [--core-radius RC] [options as above] --json FILE\n";
   std::exit(2);
 }
 
@@ -187,8 +261,10 @@ int main(int argc, char** argv) {
   double tolerance = 1e-6;
   int repeats = 5, threads = 0;
   double core_fraction = TreecodeOptions{}.core_fraction, theta = 0;
-  int order = -1, leaf_size = 0;
+  int order = -1, leaf_size = 0, min_far_size = -1;
   bool skip_treecode = false;
+  std::vector<std::string> files;
+  double core_radius = 0.005715, segment_split = 0;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -220,6 +296,15 @@ int main(int argc, char** argv) {
         leaf_size = std::stoi(value());
       } else if (a == "--theta") {
         theta = std::stod(value());
+      } else if (a == "--segment-split") {
+        segment_split = std::stod(value());
+      } else if (a == "--min-far-size") {
+        min_far_size = std::stoi(value());
+      } else if (a == "--files") {
+        std::stringstream list(value());
+        for (std::string f; std::getline(list, f, ',');) files.push_back(f);
+      } else if (a == "--core-radius") {
+        core_radius = std::stod(value());
       } else if (a == "--skip-treecode") {
         skip_treecode = true;
       } else if (a == "--json") {
@@ -231,8 +316,13 @@ int main(int argc, char** argv) {
   } catch (const std::logic_error&) {
     usage("bad number");
   }
+  if (geometry == "vtp") {
+    if (files.empty()) usage("--geometry vtp needs --files");
+    sizes.assign(1, 0);
+  }
   if (sizes.empty()) usage("--sizes is required");
-  if (geometry != "rotor-wake" && geometry != "rotor-wake-5turns" && geometry != "random" && geometry != "rings")
+  if (geometry != "rotor-wake" && geometry != "rotor-wake-5turns" && geometry != "random" && geometry != "rings" &&
+      geometry != "vtp")
     usage("unknown geometry " + geometry);
   if (repeats < 1) usage("--repeats must be at least 1");
   if (threads > 0) omp_set_num_threads(threads);
@@ -244,6 +334,8 @@ int main(int argc, char** argv) {
   topt.order = order;
   topt.theta = theta;
   topt.leaf_size = leaf_size;
+  topt.min_far_size = min_far_size;
+  topt.segment_split = segment_split;
   nlohmann::json out = nlohmann::json::array();
   std::printf("geometry %s, tolerance %g, %d threads, median of %d after a warm-up\n", geometry.c_str(), tolerance,
               omp_get_max_threads(), repeats);
@@ -251,7 +343,15 @@ int main(int argc, char** argv) {
               "segments", "targets", "direct_s", "treecode_s", "fmm_s", "tc_x", "fmm_x", "tc_rel_l2", "fmm_rel_l2",
               "tc_max_rel", "fmm_max_rel", "p", "th");
   for (const long n : sizes) {
-    const Problem p = geometry == "rotor-wake"          ? rotor_wake(n)
+    Problem p;
+    try {
+      p = geometry == "vtp" ? vtp_wake(files, core_radius) : Problem{};
+    } catch (const std::runtime_error& e) {
+      std::cerr << "evaluator_sweep: " << e.what() << "\n";
+      return 2;
+    }
+    if (geometry != "vtp")
+      p = geometry == "rotor-wake"          ? rotor_wake(n)
                       : geometry == "rotor-wake-5turns" ? rotor_wake_5turns(n)
                       : geometry == "random"            ? random_cloud(n)
                                                         : rings(n);
@@ -345,7 +445,13 @@ int main(int argc, char** argv) {
                      {"target_cells", fs.target_cells},
                      {"m2l", fs.m2l},
                      {"m2p", fs.m2p},
-                     {"near_pairs", fs.near_pairs}}},
+                     {"near_pairs", fs.near_pairs},
+                     {"far_terms", fs.far_terms},
+                     {"shifts", fs.shifts},
+                     {"segment_split", segment_split},
+                     {"split_pieces", fs.split_pieces},
+                     {"work", fs.work},
+                     {"work_over_direct", fs.work / (static_cast<double>(ns) * static_cast<double>(nt))}}},
                    {"fmm_phases",
                     {{"tree_build_s", fs.build_s},
                      {"lists_s", fs.lists_s},

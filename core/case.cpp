@@ -750,6 +750,8 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       else f.find("leaf_size");
       c.fmm_core_fraction =
           f.optional_number("core_fraction", [](double v) { return v > 0 && v <= 1; }, "a fraction in (0, 1]");
+      c.fmm_segment_split = f.optional_number("segment_split", [](double v) { return v == 0 || (v >= 0.5 && v <= 1e6); },
+                                              "0 (off) or a factor in [0.5, 1e6]");
       c.fmm_verify_every = static_cast<int>(f.integer("verify_every", 50, 0, 1000000000));
       f.finish();
     }

@@ -74,6 +74,7 @@ struct CaseSpec {
   std::optional<double> fmm_theta;       ///< solver.fmm.theta
   std::optional<int> fmm_leaf_size;      ///< solver.fmm.leaf_size
   std::optional<double> fmm_core_fraction;  ///< solver.fmm.core_fraction
+  std::optional<double> fmm_segment_split;  ///< solver.fmm.segment_split
   int fmm_verify_every = 50;             ///< solver.fmm.verify_every (0: never)
   std::string linear = "lu";             ///< solver.linear: "lu" or "gmres"
   std::optional<double> gmres_tolerance; ///< solver.gmres.tolerance (default 1e-8; fmm matvec: max(1e-8, fmm tolerance))

@@ -61,27 +61,6 @@ void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets,
   }
 }
 
-namespace {
-
-/// Picks direct summation or the FMM per evaluation by its size (deterministic: the same sizes
-/// always take the same path).
-class AutoEvaluator final : public VelocityEvaluator {
- public:
-  AutoEvaluator(const SegmentKernel& kernel, const TreecodeOptions& tree) : direct_(kernel), fmm_(kernel, tree) {}
-  std::string_view name() const override { return "auto"; }
-  void induced_velocity(const Segments& segments, const Points& targets, Points& out) override {
-    const double work = static_cast<double>(segments.size()) * static_cast<double>(targets.cols());
-    if (work < kAutoBreakEvenInteractions) direct_.induced_velocity(segments, targets, out);
-    else fmm_.induced_velocity(segments, targets, out);
-  }
-
- private:
-  DirectEvaluator direct_;
-  FmmEvaluator fmm_;
-};
-
-}  // namespace
-
 std::unique_ptr<VelocityEvaluator> make_evaluator(EvaluatorKind kind, const SegmentKernel& kernel,
                                                   const TreecodeOptions* tree) {
   if (kind == EvaluatorKind::Auto) return std::make_unique<AutoEvaluator>(kernel, tree ? *tree : TreecodeOptions{});

@@ -42,8 +42,8 @@ class DirectEvaluator final : public VelocityEvaluator {
 
 struct TreecodeOptions;  // fmm/treecode.hpp
 
-/// "auto": direct summation below this many interactions (segments × targets) per evaluation,
-/// the FMM above. Measured on the rotor-wake sweep at tolerance 1e-6 with the AVX-512 direct
+/// "auto" (AutoEvaluator, fmm/fmm.hpp): direct summation below this many interactions
+/// (segments × targets) per evaluation; above, the FMM while it counts less work than direct. Measured on the rotor-wake sweep at tolerance 1e-6 with the AVX-512 direct
 /// kernel (bench/README.md): the FMM takes 1.5× as long as direct summation at
 /// 2e4 segments × 1e4 targets and is 3.7× faster at 1e5 × 5e4; its gain grows about linearly
 /// with N, so the break-even is near 3e4 segments × 1.5e4 targets ≈ 5e8 interactions.

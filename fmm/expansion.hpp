@@ -39,6 +39,13 @@ namespace fastwake {
 /// Number of multi-indices k with |k| ≤ order.
 inline constexpr int term_count(int order) { return order < 0 ? 0 : (order + 1) * (order + 2) * (order + 3) / 6; }
 
+/// Number of (local term j, curl-form term m) pairs of one M2L at order p: |j| ≤ p, 1 ≤ |m| ≤ p + 1 − |j|.
+inline constexpr long m2l_pair_count(int order) {
+  long n = 0;
+  for (int d = 0; d <= order; ++d) n += static_cast<long>((d + 1) * (d + 2) / 2) * (term_count(order + 1 - d) - 1);
+  return n;
+}
+
 /// Position of multi-index (kx, ky, kz) in graded order.
 inline constexpr int term_index(int kx, int ky, int kz) {
   const int n = kx + ky + kz, a = ky + kz;

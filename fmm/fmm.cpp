@@ -22,8 +22,17 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
   p.target_leaf_size = 32;
+  p.segment_split = o.segment_split;
   p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(0.17 * term_count(p.order + 1));
   return p;
+}
+
+double fmm_work(const FmmStats& st, int order, long segments) {
+  const double terms = term_count(order);
+  return static_cast<double>(st.near_pairs) + kTargetBlock * FmmCosts::m2p_term * static_cast<double>(st.far_terms) +
+         FmmCosts::m2l_pair * static_cast<double>(m2l_pair_count(order)) * static_cast<double>(st.m2l) +
+         FmmCosts::p2m_term * terms * static_cast<double>(segments) +
+         FmmCosts::shift_term * terms * static_cast<double>(st.shifts);
 }
 
 void build_interaction_lists(const Octree& T, const Octree& S, const FmmParameters& prm, const SegmentKernel& kernel,
@@ -117,12 +126,13 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     DirectEvaluator(kernel_).induced_velocity(segments, targets, out);
     stats_.near_s = seconds_since(t0);
     stats_.near_pairs = static_cast<long>(segments.size()) * static_cast<long>(targets.cols());
+    stats_.work = static_cast<double>(stats_.near_pairs);
     return;
   }
 
   // Trees and lists.
   auto t0 = Clock::now();
-  const Octree S(segments, params_.leaf_size);
+  const Octree S = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces);
   const Octree T(targets, params_.target_leaf_size);
   stats_.build_s = seconds_since(t0);
   stats_.source_cells = static_cast<long>(S.cells().size());
@@ -206,6 +216,16 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     if (own || (c.parent >= 0 && local_slot_[static_cast<size_t>(c.parent)] >= 0)) local_slot_[static_cast<size_t>(t)] = locals++;
   }
   local_.assign(static_cast<size_t>(locals) * ls, 0.0);
+  long shifts = 0;  // M2M: slotted cells with a slotted parent; L2L: locals with a local parent
+  for (int c = 0; c < ns; ++c) {
+    const int parent = scells[static_cast<size_t>(c)].parent;
+    shifts += source_slot_[static_cast<size_t>(c)] >= 0 && parent >= 0 && source_slot_[static_cast<size_t>(parent)] >= 0;
+  }
+  for (int t = 0; t < nt; ++t) {
+    const int parent = tcells[static_cast<size_t>(t)].parent;
+    shifts += local_slot_[static_cast<size_t>(t)] >= 0 && parent >= 0 && local_slot_[static_cast<size_t>(parent)] >= 0;
+  }
+  stats_.shifts = shifts;
   auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
 
   // M2L, up to kTargetBlock sources at a time.
@@ -284,8 +304,8 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   // Near lists of the leaf and its ancestors (P2P), then the leaf's treecode walks, per target block.
   t0 = Clock::now();
   const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size};
-  long m2p_count = 0, near_pairs = 0;
-#pragma omp parallel reduction(+ : m2p_count, near_pairs)
+  long m2p_count = 0, near_pairs = 0, far_terms = 0;
+#pragma omp parallel reduction(+ : m2p_count, near_pairs, far_terms)
   {
     std::vector<double> scratch(static_cast<size_t>(expansion_.evaluate_scratch_size()));
     std::vector<int> stack;
@@ -319,6 +339,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
                                k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
                             traverse(S, sphere, mac, stack, vis, lists_.leaf_source[static_cast<size_t>(k)]);
                           m2p_count += vis.far_evaluations;
+                          far_terms += vis.far_terms;
                           near_pairs += vis.near_pairs;
                           return true;
                         });
@@ -326,7 +347,9 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   }
   stats_.m2p = m2p_count;
   stats_.near_pairs = near_pairs;
+  stats_.far_terms = far_terms;
   stats_.near_s = seconds_since(t0);
+  stats_.work = fmm_work(stats_, params_.order, static_cast<long>(S.segments().size()));
 
   const auto& order = T.order();
   for (size_t i = 0; i < m; ++i) {
@@ -334,6 +357,27 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     out(0, j) = su[i];
     out(1, j) = sv[i];
     out(2, j) = sw[i];
+  }
+}
+
+void AutoEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
+  // Direct summation's interactions in the units of FmmStats::work: (segment, target lane) pairs.
+  const double lanes = static_cast<double>((targets.cols() + kTargetBlock - 1) / kTargetBlock * kTargetBlock);
+  const double pairs = static_cast<double>(segments.size()) * lanes;
+  if (pairs < break_even_ || pairs < retry_at_) {
+    direct_.induced_velocity(segments, targets, out);
+    last_ = EvaluatorKind::Direct;
+    ++direct_calls_;
+    return;
+  }
+  fmm_.induced_velocity(segments, targets, out);
+  last_ = EvaluatorKind::Fmm;
+  ++fmm_calls_;
+  if (fmm_.last_stats().work > kAutoWorkRatio * pairs) {
+    retry_at_ = kAutoRetryGrowth * pairs;
+    ++fallbacks_;
+  } else {
+    retry_at_ = 0;
   }
 }
 

@@ -48,6 +48,7 @@ struct FmmParameters {
   double core_epsilon = 0;
   int min_far_size = 0;      ///< smallest source cell taken as a multipole
   int split_factor = 16;     ///< source cells below split_factor · min_far_size segments are not split
+  double segment_split = 0;  ///< TreecodeOptions::segment_split
 };
 
 /// Fills in order/θ/leaf sizes from the tolerance (measured: tests/fmm_test.cpp, bench/README.md)
@@ -70,8 +71,29 @@ struct FmmStats {
   long m2l = 0;         ///< M2L operations (source cell → target cell)
   long m2p = 0;         ///< (source cell, target block) multipole evaluations in the leaf walks
   long near_pairs = 0;  ///< (segment, target lane) exact evaluations, padding included
+  long far_terms = 0;   ///< Σ term_count(p' + 1) over the M2P evaluations
+  long shifts = 0;      ///< M2M and L2L operations
+  long split_pieces = 0;  ///< pieces added by cutting long segments (source_tree())
+  /// The operation count in units of one exact (segment, target lane) interaction, from the counts
+  /// above and the operators' measured costs (fmm_work()); compare with direct summation's
+  /// segments × targets. Deterministic: it depends on the geometry only.
+  double work = 0;
   double total_s() const { return build_s + lists_s + p2m_s + m2m_s + m2l_s + l2l_s + l2p_s + near_s; }
 };
+
+/// Costs of the FMM's operations relative to one exact (segment, target lane) interaction of the
+/// P2P kernel, measured with bench/operator_benchmark on 1 thread (AVX-512; P2P/48 = 2.1 ns per
+/// interaction in the same run) and the phase timings of bench/evaluator_sweep:
+///   M2P per term of term_count(p' + 1) and target lane: 0.58 (M2P/4…12: 0.54–0.60);
+///   M2L per (j, m) pair of m2l_pair_count(p): 0.33 (M2L/8, M2L/12 per source cell);
+///   P2M per segment and moment term: 2.6 (2.6 µs per segment at p = 12, term_count 455);
+///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
+struct FmmCosts {
+  static constexpr double m2p_term = 0.58, m2l_pair = 0.33, p2m_term = 2.6, shift_term = 40;
+};
+
+/// The work of one evaluation (FmmStats::work) from its counts.
+double fmm_work(const FmmStats& stats, int order, long segments);
 
 /// The traversal on its own (for tests and the evaluator): fills `lists` for the trees.
 void build_interaction_lists(const Octree& targets, const Octree& sources, const FmmParameters& params,
@@ -98,6 +120,40 @@ class FmmEvaluator final : public VelocityEvaluator {
   std::vector<int> source_slot_, local_slot_;
   std::vector<double> moments_, curl_, local_;
   std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
+};
+
+/// "auto": direct summation below `break_even` interactions (segments × targets) per evaluation
+/// (kAutoBreakEvenInteractions by default); above, the FMM, as long as its counted work
+/// (FmmStats::work) stays below kAutoWorkRatio × direct summation's interactions. An FMM evaluation
+/// that counts more (a wake so tangled, or of segments so long, that most pairs are near) sends
+/// the following evaluations to direct summation until their interaction count has grown by the
+/// factor kAutoRetryGrowth, when the FMM is tried again. The choice depends on the geometry only,
+/// never on timings, so a run repeats exactly.
+inline constexpr double kAutoWorkRatio = 0.8;   // the work model runs ≈ 0.8–1.3× the measured time ratio (bench/README)
+inline constexpr double kAutoRetryGrowth = 1.25;
+
+class AutoEvaluator final : public VelocityEvaluator {
+ public:
+  AutoEvaluator(SegmentKernel kernel, const TreecodeOptions& options, double break_even = kAutoBreakEvenInteractions)
+      : direct_(kernel), fmm_(kernel, options), break_even_(break_even) {}
+  std::string_view name() const override { return "auto"; }
+  void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
+
+  /// The evaluator the last call used (Direct or Fmm), and the calls of each so far.
+  EvaluatorKind last_choice() const { return last_; }
+  long direct_calls() const { return direct_calls_; }
+  long fmm_calls() const { return fmm_calls_; }
+  /// Calls that found the FMM counting more work than direct summation.
+  long fmm_fallbacks() const { return fallbacks_; }
+  const FmmEvaluator& fmm() const { return fmm_; }
+
+ private:
+  DirectEvaluator direct_;
+  FmmEvaluator fmm_;
+  double break_even_;
+  double retry_at_ = 0;  ///< after a fallback: interactions at which the FMM is tried again
+  EvaluatorKind last_ = EvaluatorKind::Direct;
+  long direct_calls_ = 0, fmm_calls_ = 0, fallbacks_ = 0;
 };
 
 }  // namespace fastwake

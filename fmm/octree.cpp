@@ -163,3 +163,72 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
 }
 
 }  // namespace fastwake
+
+namespace fastwake {
+
+long split_long_segments(const Segments& in, double max_length, Segments& out) {
+  const size_t n = in.size();
+  std::vector<int> pieces(n, 1);
+  size_t total = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double dx = in.bx[i] - in.ax[i], dy = in.by[i] - in.ay[i], dz = in.bz[i] - in.az[i];
+    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (max_length > 0 && len > max_length) pieces[i] = static_cast<int>(std::min(1e6, std::ceil(len / max_length)));
+    total += static_cast<size_t>(pieces[i]);
+  }
+  out.resize(total);
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const int m = pieces[i];
+    const Vec3 a(in.ax[i], in.ay[i], in.az[i]), b(in.bx[i], in.by[i], in.bz[i]);
+    for (int j = 0; j < m; ++j, ++k) {
+      const Vec3 p = j == 0 ? a : a + (b - a) * (static_cast<double>(j) / m);
+      const Vec3 q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
+      out.set(k, p, q, in.gamma[i], in.rc[i]);
+    }
+  }
+  return static_cast<long>(total - n);
+}
+
+double median_leaf_extent(const Octree& tree) {
+  const Segments& s = tree.segments();
+  std::vector<double> extent;
+  for (const OctreeCell& c : tree.cells()) {
+    if (!c.is_leaf()) continue;
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (int i = c.begin; i < c.end; ++i) {
+      const auto k = static_cast<size_t>(i);
+      const Vec3 m = 0.5 * Vec3(s.ax[k] + s.bx[k], s.ay[k] + s.by[k], s.az[k] + s.bz[k]);
+      lo = lo.cwiseMin(m);
+      hi = hi.cwiseMax(m);
+    }
+    extent.push_back((hi - lo).norm());
+  }
+  if (extent.empty()) return 0;
+  const auto mid = extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2);
+  std::nth_element(extent.begin(), mid, extent.end());
+  return *mid;
+}
+
+double longest_segment(const Segments& s) {
+  double l2 = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double dx = s.bx[i] - s.ax[i], dy = s.by[i] - s.ay[i], dz = s.bz[i] - s.az[i];
+    l2 = std::max(l2, dx * dx + dy * dy + dz * dz);
+  }
+  return std::sqrt(l2);
+}
+
+Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces) {
+  Octree tree(segments, leaf_size);
+  if (pieces) *pieces = 0;
+  if (split_factor <= 0) return tree;
+  const double length = split_factor * median_leaf_extent(tree);
+  if (!(length > 0) || longest_segment(segments) <= length) return tree;
+  Segments cut;
+  const long added = split_long_segments(segments, length, cut);
+  if (pieces) *pieces = added;
+  return Octree(cut, leaf_size);
+}
+
+}  // namespace fastwake

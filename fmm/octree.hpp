@@ -73,3 +73,29 @@ class Octree {
 };
 
 }  // namespace fastwake
+
+namespace fastwake {
+
+/// Writes to `out` the segments of `in` with every segment longer than max_length cut into
+/// ⌈length / max_length⌉ equal collinear pieces of the same Γ and rc (in order, pieces of a segment
+/// contiguous). The kernel's velocity depends on a target's distance from the segment's line and on
+/// the cosines to its end points only (core/vortex.hpp), so the pieces' velocities sum to the
+/// segment's: the split changes results by rounding only. Returns the number of pieces added.
+long split_long_segments(const Segments& in, double max_length, Segments& out);
+
+/// The median over the leaves of `tree` of the diagonal of the bounding box of the leaf's segment
+/// midpoints: the size a leaf would have if its segments were points (0 for an empty tree).
+double median_leaf_extent(const Octree& tree);
+
+/// The length of the longest segment of s.
+double longest_segment(const Segments& s);
+
+/// The fast evaluators' source tree. A segment much longer than the leaves are wide makes every
+/// cell holding it as wide as the segment, so nothing near it is ever far (a free wake stretched
+/// over many revolutions has segments longer than the rotor radius). The tree is built over
+/// `segments`; when some segment is longer than split_factor × median_leaf_extent(), it is rebuilt
+/// over the segments cut to that length (split_long_segments: exact to rounding). split_factor = 0
+/// never splits. `pieces` (if given) receives the number of pieces added.
+Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces = nullptr);
+
+}  // namespace fastwake

@@ -14,6 +14,8 @@ std::string TreecodeOptions::validate() const {
   if (!(core_fraction > 0 && core_fraction <= 1))
     return "core_fraction must be in (0, 1], got " + std::to_string(core_fraction);
   if (leaf_size < 0) return "leaf_size must be non-negative, got " + std::to_string(leaf_size);
+  if (!(segment_split == 0 || segment_split >= 0.5))
+    return "segment_split must be 0 (off) or at least 0.5, got " + std::to_string(segment_split);
   return {};
 }
 
@@ -41,6 +43,7 @@ TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
+  p.segment_split = o.segment_split;
   // A multipole evaluation costs ~18 flops per derivative term and target, an exact segment ~60 plus
   // a square root and divisions: below this many segments the cell is cheaper summed exactly.
   p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(kFarCostPerTerm * term_count(p.order + 1));
@@ -99,7 +102,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
 
   // Tree.
   auto t0 = Clock::now();
-  const Octree tree(segments, params_.leaf_size);
+  const Octree tree = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces);
   const TargetBlocks blocks = make_target_blocks(targets);
   stats_.build_s = seconds_since(t0);
   const auto& cells = tree.cells();
@@ -167,6 +170,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
     alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
     alignas(64) double u[kTargetBlock], v[kTargetBlock], w[kTargetBlock];
     VelocityVisitor vis{tree, expansion_, kernel_, curl_.data(), slot_.data(), tx, ty, tz, scratch.data(), u, v, w};
+    vis.log_theta = std::log(params_.theta);
 #pragma omp for schedule(dynamic, 4)
     for (long b = 0; b < nb; ++b) {
       for (int t = 0; t < kTargetBlock; ++t) {
@@ -176,7 +180,8 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
         tz[t] = targets(2, i);
         u[t] = v[t] = w[t] = 0;
       }
-      traverse(tree, blocks.spheres[static_cast<size_t>(b)], mac, stack, vis);
+      vis.sphere = &blocks.spheres[static_cast<size_t>(b)];
+      traverse(tree, *vis.sphere, mac, stack, vis);
       for (int t = 0; t < kTargetBlock && b * kTargetBlock + t < m; ++t) {
         const int i = blocks.target(b, t);
         out(0, i) = u[t];

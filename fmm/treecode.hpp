@@ -13,6 +13,8 @@
 // segment of the cell (measured: with d alone, large cells at θ = 0.5 bring segments to d/2 and the
 // core error to 30× the tolerance on a helical wake). Otherwise the cell is opened; leaves that are not accepted are
 // summed exactly with the shared P2P block kernel (fmm/p2p.hpp) and the evaluator's SegmentKernel.
+// An accepted cell's expansion is truncated to the order its own separation needs
+// (VelocityVisitor), as in the FMM's leaf walks.
 //
 // Determinism: the traversal visits cells in a fixed depth-first order, so each target's sum runs
 // over the same terms in the same order for any thread count (OpenMP over target blocks).
@@ -36,6 +38,12 @@ struct TreecodeOptions {
   int min_far_size = -1;    ///< smallest cell taken as a multipole; < 0: from the order (cost balance)
   /// ε of the core criterion as a fraction of the tolerance (see treecode_parameters()).
   double core_fraction = 1.0 / 30;
+  /// Segments longer than segment_split × the median leaf width are cut into pieces for the fast
+  /// evaluators (source_tree() in fmm/octree.hpp; exact to rounding); 0: never (the default).
+  /// Measured (bench/README.md): 2 halves the FMM's counted work on a 25-revolution free hover
+  /// wake at tolerance 1e-3 and cuts it by 13 % at 1e-4, but nearly doubles it on a small, dense
+  /// cloud of long segments (tests/fmm_test.cpp), so it is an option, not a default.
+  double segment_split = 0;
   /// Empty when valid, else what is wrong.
   std::string validate() const;
 };
@@ -47,6 +55,7 @@ struct TreecodeParameters {
   int leaf_size = 0;
   double core_epsilon = 0;  ///< ε of the core criterion (core_fraction · tolerance)
   int min_far_size = 0;     ///< smallest cell evaluated by its multipole (cost balance)
+  double segment_split = 0;  ///< TreecodeOptions::segment_split
 };
 
 /// Fills in order/θ/leaf size from the tolerance (measured: tests/treecode_test.cpp, bench/README)
@@ -125,6 +134,7 @@ struct VelocityVisitor {
   double* scratch;  ///< expansion.evaluate_scratch_size()
   double *u, *v, *w;
   long far_evaluations = 0, near_pairs = 0;
+  long far_terms = 0;  ///< Σ term_count(p' + 1) over the far evaluations (their cost)
   const TargetSphere* sphere = nullptr;
   double log_theta = 0;  ///< ln θ of the acceptance criterion (with sphere)
 
@@ -140,6 +150,7 @@ struct VelocityVisitor {
     expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()), c.centre,
                        tx, ty, tz, scratch, u, v, w, order);
     ++far_evaluations;
+    far_terms += term_count(order + 1);
   }
   void near(int ci) {
     const OctreeCell& c = tree.cell(ci);
@@ -172,6 +183,7 @@ struct TreecodeStats {
   long cells = 0, leaves = 0, levels = 0;
   long far_evaluations = 0;  ///< (cell, target block) multipole evaluations
   long near_pairs = 0;       ///< (segment, target lane) exact evaluations, padding included
+  long split_pieces = 0;     ///< pieces added by cutting long segments (source_tree())
 };
 
 class TreecodeEvaluator final : public VelocityEvaluator {

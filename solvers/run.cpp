@@ -525,6 +525,7 @@ TreecodeOptions tree_options(const CaseSpec& c) {
   if (c.fmm_theta) t.theta = *c.fmm_theta;
   if (c.fmm_leaf_size) t.leaf_size = *c.fmm_leaf_size;
   if (c.fmm_core_fraction) t.core_fraction = *c.fmm_core_fraction;
+  if (c.fmm_segment_split) t.segment_split = *c.fmm_segment_split;
   return t;
 }
 
@@ -773,6 +774,11 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
                       {"verify_count", solver.verifications()},
                       {"verify_max_rel_l2", solver.max_verify_error()}};
     }
+    if (const auto* a = dynamic_cast<const AutoEvaluator*>(&solver.evaluator())) {
+      extra_verify["auto_direct_evaluations"] = a->direct_calls();
+      extra_verify["auto_fmm_evaluations"] = a->fmm_calls();
+      extra_verify["auto_fmm_fallbacks"] = a->fmm_fallbacks();
+    }
     extra["wake_segments"] = solver.wake_segments();
     extra["solver"] = {{"lattice", std::string(to_string(c.lattice))},
                        {"linear", c.linear},
@@ -834,8 +840,12 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     const FmmParameters fp = fmm_parameters(tree_options(c));
     extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", fp.order}, {"theta", fp.theta},
                        {"leaf_size", fp.leaf_size}, {"core_epsilon", fp.core_epsilon}};
-    if (c.evaluator == "auto") extra_evaluator["auto_break_even_interactions"] = kAutoBreakEvenInteractions;
+    if (c.evaluator == "auto") {
+      extra_evaluator["auto_break_even_interactions"] = kAutoBreakEvenInteractions;
+      extra_evaluator["auto_work_ratio"] = kAutoWorkRatio;
+    }
   }
+  if (c.fmm_segment_split && c.evaluator != "direct") extra_evaluator["segment_split"] = *c.fmm_segment_split;
   j["evaluator"] = {{"name", c.evaluator},
                     {"core_model", std::string(to_string(c.kernel.model))},
                     {"vatistas_n", c.kernel.vatistas_n},

@@ -90,6 +90,8 @@ class UnsteadySolver {
   double last_verify_error() const { return last_verify_error_; }
   double max_verify_error() const { return max_verify_error_; }
   int verifications() const { return verifications_; }
+  /// The case's evaluator (for its statistics, e.g. AutoEvaluator's choices).
+  const VelocityEvaluator& evaluator() const { return *evaluator_; }
   const PhaseTimes& times() const { return times_; }
   PhaseTimes& times() { return times_; }
   const UnsteadyOptions& options() const { return opt_; }

@@ -430,6 +430,11 @@ TEST_F(CaseFile, EvaluatorChoicesAndTheirAccuracyTable) {
   EXPECT_HAS(error_of(write("tol.toml", kWing + "[solver]\nevaluator = \"treecode\"\n[solver.fmm]\ntolerence = 1e-3\n")),
              "did you mean 'tolerance'");
   EXPECT_HAS(error_of(write("tol2.toml", kWing + "[solver.fmm]\ntolerance = 2\n")), "'solver.fmm.tolerance'");
+  EXPECT_FALSE(c.fmm_segment_split.has_value());
+  EXPECT_EQ(read_case(write("split.toml", kWing + "[solver.fmm]\nsegment_split = 2\n")).fmm_segment_split, 2.0);
+  const std::string split = error_of(write("split2.toml", kWing + "[solver.fmm]\nsegment_split = 0.1\n"));
+  EXPECT_HAS(split, "'solver.fmm.segment_split'");
+  EXPECT_HAS(split, "0 (off) or a factor in [0.5, 1e6]");
 }
 
 // --- missing keys, malformed and missing files -------------------------------------------------------

@@ -325,3 +325,138 @@ TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
 }
 
 }  // namespace fastwake
+
+namespace fastwake {
+
+// "auto" above its break-even runs the FMM and checks its counted work; where the FMM counts more
+// than direct summation (segments as long as the cloud: every cell overlaps every target), the next
+// evaluations sum directly, until the interaction count has grown by kAutoRetryGrowth.
+TEST(AutoEvaluator, FallsBackToDirectSummationWhereTheFmmCountsMoreWork) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  auto cloud = [&](size_t ns, Eigen::Index nt, double length, Segments& s, Points& t) {
+    s.resize(ns);
+    for (size_t i = 0; i < ns; ++i) {
+      const Vec3 a(u01(rng), u01(rng), u01(rng));
+      const Vec3 d(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5);
+      s.set(i, a, a + length * d, u01(rng) - 0.5, 0.001);
+    }
+    t.resize(3, nt);
+    for (Eigen::Index i = 0; i < nt; ++i) t.col(i) = Vec3(u01(rng), u01(rng), u01(rng));
+  };
+  const SegmentKernel k{};
+  TreecodeOptions o;
+  o.tolerance = 1e-3;
+  AutoEvaluator a(k, o, 1e6);
+  DirectEvaluator direct(k);
+  FmmEvaluator fmm(k, o);
+  Segments s;
+  Points t, va, vb;
+
+  cloud(4000, 2000, 2.0, s, t);  // 8e6 interactions of long segments
+  a.induced_velocity(s, t, va);
+  ASSERT_EQ(a.last_choice(), EvaluatorKind::Fmm);
+  fmm.induced_velocity(s, t, vb);
+  EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
+  const double pairs = 4000.0 * 2000.0;
+  std::printf("long segments: FMM work / direct = %.2f\n", a.fmm().last_stats().work / pairs);
+  EXPECT_GT(a.fmm().last_stats().work, kAutoWorkRatio * pairs);
+  EXPECT_EQ(a.fmm_fallbacks(), 1);
+  a.induced_velocity(s, t, va);  // the same size again: direct, bit for bit
+  EXPECT_EQ(a.last_choice(), EvaluatorKind::Direct);
+  direct.induced_velocity(s, t, vb);
+  EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
+
+  cloud(4000, 2400, 0.02, s, t);  // 1.2× the interactions: still below the retry point
+  a.induced_velocity(s, t, va);
+  EXPECT_EQ(a.last_choice(), EvaluatorKind::Direct);
+
+  cloud(30000, 12000, 0.02, s, t);  // short segments, 45× the interactions: the FMM again, and it stays
+  for (int call = 0; call < 2; ++call) {
+    a.induced_velocity(s, t, va);
+    EXPECT_EQ(a.last_choice(), EvaluatorKind::Fmm) << "call " << call;
+  }
+  std::printf("short segments: FMM work / direct = %.2f\n", a.fmm().last_stats().work / (30000.0 * 12000.0));
+  EXPECT_LT(a.fmm().last_stats().work, kAutoWorkRatio * 30000.0 * 12000.0);
+  EXPECT_EQ(a.fmm_fallbacks(), 1);
+  EXPECT_EQ(a.fmm_calls(), 3);
+  EXPECT_EQ(a.direct_calls(), 2);
+}
+
+}  // namespace fastwake
+
+namespace fastwake {
+namespace {
+
+// A stretched wake in miniature: 60 % short segments, 40 % as long as the box, end to end, in the
+// unit box with small cores; targets in the box.
+Problem stretched_cloud(size_t n, Eigen::Index m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), g(-1.0, 1.0);
+  Problem p;
+  p.segments.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 a(u01(rng), u01(rng), u01(rng));
+    const double len = i % 5 < 3 ? 0.02 : 0.8;
+    const Vec3 d = Vec3(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5).normalized();
+    p.segments.set(i, a, a + len * d, g(rng), 0.002);
+  }
+  p.targets.resize(3, m);
+  for (Eigen::Index t = 0; t < m; ++t) p.targets.col(t) = Vec3(u01(rng), u01(rng), u01(rng));
+  return p;
+}
+
+}  // namespace
+
+// Cutting a segment into collinear pieces leaves the kernel's velocity unchanged (it depends on the
+// distance from the line and the end-point cosines only): every core model, targets near the line,
+// inside the core and on the cut points.
+TEST(SegmentSplit, PiecesSumToTheSegmentForEveryCoreModel) {
+  Problem p = stretched_cloud(300, 200, 3);
+  for (int t = 0; t < 40; ++t) {  // on the line, at a cut point, and inside the core
+    const size_t j = size_t(3 + 5 * t);
+    const Vec3 a(p.segments.ax[j], p.segments.ay[j], p.segments.az[j]), b(p.segments.bx[j], p.segments.by[j], p.segments.bz[j]);
+    p.targets.col(t) = a + (t % 2 ? 0.5 : 0.37) * (b - a) + (t % 4 < 2 ? 0.0 : 0.001) * (b - a).unitOrthogonal();
+  }
+  Segments cut;
+  const long added = split_long_segments(p.segments, 0.1, cut);
+  EXPECT_EQ(added, long(cut.size() - p.segments.size()));
+  EXPECT_GT(added, 600);  // 120 segments of 0.8 → 8 pieces each
+  EXPECT_LE(longest_segment(cut), 0.1 * (1 + 1e-12));
+  for (CoreModel model : {CoreModel::Singular, CoreModel::Vatistas, CoreModel::Rankine, CoreModel::CutOff}) {
+    const SegmentKernel k{model, 2};
+    Points whole, pieces;
+    DirectEvaluator(k).induced_velocity(p.segments, p.targets, whole);
+    DirectEvaluator(k).induced_velocity(cut, p.targets, pieces);
+    const double scale = whole.cwiseAbs().maxCoeff();
+    EXPECT_LT((whole - pieces).cwiseAbs().maxCoeff(), 1e-12 * scale) << to_string(model);
+  }
+}
+
+// On long segments the split keeps the FMM within its tolerance; it is off by default, and where no
+// segment is long (the helices) it changes nothing. (On this small, dense cloud it adds work: the
+// printed counts; bench/README.md has the wake where it pays.)
+TEST(SegmentSplit, KeepsTheFmmWithinTheToleranceAndIsOffByDefault) {
+  const SegmentKernel k{};
+  const Problem p = stretched_cloud(6000, 3000, 11);
+  const Points ref = direct(k, p);
+  TreecodeOptions on, off;
+  on.tolerance = off.tolerance = 1e-4;
+  EXPECT_EQ(off.segment_split, 0.0);
+  on.segment_split = 2;
+  FmmStats st_on, st_off;
+  const double e_on = rel_l2(fmm(k, p, on, &st_on), ref), e_off = rel_l2(fmm(k, p, off, &st_off), ref);
+  std::printf("stretched cloud: split %ld pieces, work %.3g -> %.3g (direct %.3g), error %.2e -> %.2e\n",
+              st_on.split_pieces, st_off.work, st_on.work, 6000.0 * 3000, e_off, e_on);
+  EXPECT_GT(st_on.split_pieces, 0);
+  EXPECT_EQ(st_off.split_pieces, 0);
+  EXPECT_LT(e_on, on.tolerance);
+  EXPECT_LT(e_off, off.tolerance);
+
+  const Problem h = rotor_helices(400, 22);
+  FmmStats st_h;
+  fmm(k, h, on, &st_h);
+  EXPECT_EQ(st_h.split_pieces, 0);
+}
+
+}  // namespace fastwake
