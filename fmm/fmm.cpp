@@ -21,7 +21,10 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
-  p.target_leaf_size = 32;
+  // Measured by the work count (bench/README.md): 128 against 32 cuts it by 10–20 % on the rotor
+  // wake at 2e4…3e5 segments and tolerances 1e-4 and 1e-6, and by 14 % on the free wake; 512 is
+  // better at 1e-6 but worse at 1e-4.
+  p.target_leaf_size = 128;
   p.segment_split = o.segment_split;
   p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(0.17 * term_count(p.order + 1));
   return p;
