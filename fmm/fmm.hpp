@@ -19,7 +19,7 @@
 // Leaf list (T leaf, S): each block of kTargetBlock targets of T runs the treecode walk of S's
 // subtree (fmm/treecode.hpp traverse(): M2P for cells accepted by the block's own small sphere, P2P
 // for the rest), so the near field at the finest level is the treecode's, not the coarser one a
-// 32-target leaf sphere would give (measured: 2.5× fewer near pairs on the rotor wake).
+// leaf sphere would give (measured with 32-target leaves: 2.5× fewer near pairs on the rotor wake).
 // Every (target, segment) pair is covered exactly once.
 //
 // Evaluations with fewer than 100 + 0.75·term_count(p) targets are summed directly (exact, and
