@@ -32,11 +32,11 @@ for path in sys.argv[1:]:
               f"| {r['peak_rss_mb']:.0f} |")
     print()
     print("| segments | tree build | lists | P2M | M2M | M2L | L2L | L2P | near (P2P + leaf M2P) "
-          "| M2L ops | near pairs / target |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| M2L ops | near pairs / target | work / direct |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         p, f = r["fmm_phases"], r["fmm"]
         print(f"| {r['n_segments']:,} | {p['tree_build_s']:.3g} | {p['lists_s']:.3g} | {p['p2m_s']:.3g} "
               f"| {p['m2m_s']:.3g} | {p['m2l_s']:.3g} | {p['l2l_s']:.3g} | {p['l2p_s']:.3g} | {p['near_s']:.3g} "
-              f"| {f['m2l']:,} | {f['near_pairs'] / r['n_targets']:,.0f} |")
+              f"| {f['m2l']:,} | {f['near_pairs'] / r['n_targets']:,.0f} | {g(f.get('work_over_direct'), '.3f')} |")
     print()

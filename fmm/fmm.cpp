@@ -130,6 +130,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     stats_.near_s = seconds_since(t0);
     stats_.near_pairs = static_cast<long>(segments.size()) * static_cast<long>(targets.cols());
     stats_.work = static_cast<double>(stats_.near_pairs);
+    stats_.summed_directly = true;
     return;
   }
 
@@ -376,7 +377,8 @@ void AutoEvaluator::induced_velocity(const Segments& segments, const Points& tar
   fmm_.induced_velocity(segments, targets, out);
   last_ = EvaluatorKind::Fmm;
   ++fmm_calls_;
-  if (fmm_.last_stats().work > kAutoWorkRatio * pairs) {
+  // A call with few targets sums directly inside the FMM (exact, and no slower): not a fallback.
+  if (!fmm_.last_stats().summed_directly && fmm_.last_stats().work > kAutoWorkRatio * pairs) {
     retry_at_ = kAutoRetryGrowth * pairs;
     ++fallbacks_;
   } else {

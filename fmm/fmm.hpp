@@ -74,6 +74,7 @@ struct FmmStats {
   long far_terms = 0;   ///< Σ term_count(p' + 1) over the M2P evaluations
   long shifts = 0;      ///< M2M and L2L operations
   long split_pieces = 0;  ///< pieces added by cutting long segments (source_tree())
+  bool summed_directly = false;  ///< few targets: the call summed directly (no trees)
   /// The operation count in units of one exact (segment, target lane) interaction, from the counts
   /// above and the operators' measured costs (fmm_work()); compare with direct summation's
   /// segments × targets. Deterministic: it depends on the geometry only.

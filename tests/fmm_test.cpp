@@ -381,6 +381,14 @@ TEST(AutoEvaluator, FallsBackToDirectSummationWhereTheFmmCountsMoreWork) {
   EXPECT_EQ(a.fmm_fallbacks(), 1);
   EXPECT_EQ(a.fmm_calls(), 3);
   EXPECT_EQ(a.direct_calls(), 2);
+
+  // Few targets (control points against a long wake): the FMM sums them directly itself, which is
+  // not a fallback and leaves the FMM in place for the next large evaluation.
+  AutoEvaluator b(k, o, 1e3);
+  cloud(4000, 50, 2.0, s, t);
+  b.induced_velocity(s, t, va);
+  EXPECT_TRUE(b.fmm().last_stats().summed_directly);
+  EXPECT_EQ(b.fmm_fallbacks(), 0);
 }
 
 }  // namespace fastwake
