@@ -43,10 +43,11 @@ class DirectEvaluator final : public VelocityEvaluator {
 struct TreecodeOptions;  // fmm/treecode.hpp
 
 /// "auto" (AutoEvaluator, fmm/fmm.hpp): direct summation below this many interactions
-/// (segments × targets) per evaluation; above, the FMM while it counts less work than direct. Measured on the rotor-wake sweep at tolerance 1e-6 with the AVX-512 direct
-/// kernel (bench/README.md): the FMM takes 1.5× as long as direct summation at
-/// 2e4 segments × 1e4 targets and is 3.7× faster at 1e5 × 5e4; its gain grows about linearly
-/// with N, so the break-even is near 3e4 segments × 1.5e4 targets ≈ 5e8 interactions.
+/// (segments × targets) per evaluation; above, the FMM while it counts less work than direct.
+/// Measured on the rotor-wake sweep at tolerance 1e-6 with the AVX-512 direct kernel
+/// (bench/README.md): the FMM takes 1.15–1.2× as long as direct summation at 2e4 segments × 1e4
+/// targets and is 3.4–6.3× faster at 1e5 × 5e4, so the break-even is near 3e4 segments × 1.5e4
+/// targets ≈ 5e8 interactions.
 inline constexpr double kAutoBreakEvenInteractions = 5e8;
 
 /// The evaluator of `kind` with the shared kernel; `tree` holds the fast evaluators' accuracy
