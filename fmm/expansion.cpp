@@ -252,15 +252,24 @@ namespace {
 // zero sentinel row nd), SIMD over the lanes: the recurrence of the file comment.
 // `sentinel` is the row the down tables point to for absent indices (derivative_terms()); nd may
 // be smaller (a truncated expansion: the graded order keeps lower degrees first).
+// kSum (the M2P): also u += Σ_m b_m Q_m per lane, each b_m added while it is still in registers
+// (measured 4–6 % faster than a second pass over b).
+template <bool kSum>
 FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* const* down1, const int* const* down2,
                                   const double* ca_, const double* cb_, const double* rx, const double* ry,
-                                  const double* rz, double* b) {
+                                  const double* rz, double* b, const double* Q = nullptr, double* u = nullptr,
+                                  double* v = nullptr, double* w = nullptr) {
   constexpr int L = kTargetBlock;
-  alignas(64) double inv_r2[L];
+  alignas(64) double inv_r2[L], uu[L] = {}, vv[L] = {}, ww[L] = {};
   for (int t = 0; t < L; ++t) {
     inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
     b[t] = std::sqrt(inv_r2[t]);
     b[sentinel * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
+    if constexpr (kSum) {
+      uu[t] = u[t];
+      vv[t] = v[t];
+      ww[t] = w[t];
+    }
   }
   for (int m = 1; m < nd; ++m) {
     const double* b1x = b + down1[0][m] * L;
@@ -271,10 +280,25 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* const* down1,
     const double* b2z = b + down2[2][m] * L;
     double* bm = b + m * L;
     const double ca = ca_[m], cb = cb_[m];
+    const double qx = kSum ? Q[3 * m + 0] : 0, qy = kSum ? Q[3 * m + 1] : 0, qz = kSum ? Q[3 * m + 2] : 0;
 #pragma omp simd
-    for (int t = 0; t < L; ++t)
-      bm[t] = (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
+    for (int t = 0; t < L; ++t) {
+      const double bt =
+          (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
+      bm[t] = bt;
+      if constexpr (kSum) {
+        uu[t] += bt * qx;
+        vv[t] += bt * qy;
+        ww[t] += bt * qz;
+      }
+    }
   }
+  if constexpr (kSum)
+    for (int t = 0; t < L; ++t) {
+      u[t] = uu[t];
+      v[t] = vv[t];
+      w[t] = ww[t];
+    }
 }
 
 // U_j += (1/j!) Σ_m D_{m+j} Q̃_m for the lanes' sources, then summed over the lanes in lane order.
@@ -351,49 +375,6 @@ FASTWAKE_CLONES void l2p_lanes(int nl, int p, const int* kx, const int* ky, cons
 
 }  // namespace
 
-// taylor_lanes and the far-field sum u += Σ_m b_m Q_m in one pass: each b_m is added into u, v, w
-// with Q_m while it is still in registers (the M2P of the treecode and of the FMM's leaf walks).
-FASTWAKE_CLONES void taylor_curl_lanes(int nd, int sentinel, const int* const* down1, const int* const* down2,
-                                       const double* ca_, const double* cb_, const double* rx, const double* ry,
-                                       const double* rz, const double* Q, double* b, double* u, double* v,
-                                       double* w) {
-  constexpr int L = kTargetBlock;
-  alignas(64) double inv_r2[L], uu[L], vv[L], ww[L];
-  for (int t = 0; t < L; ++t) {
-    inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
-    b[t] = std::sqrt(inv_r2[t]);
-    b[sentinel * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
-    uu[t] = u[t];
-    vv[t] = v[t];
-    ww[t] = w[t];
-  }
-  for (int m = 1; m < nd; ++m) {
-    const double* b1x = b + down1[0][m] * L;
-    const double* b1y = b + down1[1][m] * L;
-    const double* b1z = b + down1[2][m] * L;
-    const double* b2x = b + down2[0][m] * L;
-    const double* b2y = b + down2[1][m] * L;
-    const double* b2z = b + down2[2][m] * L;
-    double* bm = b + m * L;
-    const double ca = ca_[m], cb = cb_[m];
-    const double qx = Q[3 * m + 0], qy = Q[3 * m + 1], qz = Q[3 * m + 2];
-#pragma omp simd
-    for (int t = 0; t < L; ++t) {
-      const double bt =
-          (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
-      bm[t] = bt;
-      uu[t] += bt * qx;
-      vv[t] += bt * qy;
-      ww[t] += bt * qz;
-    }
-  }
-  for (int t = 0; t < L; ++t) {
-    u[t] = uu[t];
-    v[t] = vv[t];
-    w[t] = ww[t];
-  }
-}
-
 void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx, const double* ty,
                                 const double* tz, double* b, double* u, double* v, double* w, int order) const {
   const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
@@ -405,7 +386,7 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
     rz[t] = tz[t] - c.z();
   }
   const int nd = term_count(std::clamp(order, 0, p_) + 1);
-  taylor_curl_lanes(nd, derivative_terms(), d1, d2, ca_.data(), cb_.data(), rx, ry, rz, Q, b, u, v, w);
+  taylor_lanes<true>(nd, derivative_terms(), d1, d2, ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
 }
 
 void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,
@@ -423,7 +404,7 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
   }
   const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
   const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
-  taylor_lanes(nd, nd, d1, d2, ca_.data(), cb_.data(), rx, ry, rz, D);
+  taylor_lanes<false>(nd, nd, d1, d2, ca_.data(), cb_.data(), rx, ry, rz, D);
   for (int m = 0; m < nd; ++m) {
     const double f = index_factorial_[static_cast<size_t>(m)], inv = inv_index_factorial_[static_cast<size_t>(m)];
     for (int t = 0; t < L; ++t) D[m * L + t] *= f;  // D_n = n! b_n
