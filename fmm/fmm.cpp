@@ -220,16 +220,14 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     if (own || (c.parent >= 0 && local_slot_[static_cast<size_t>(c.parent)] >= 0)) local_slot_[static_cast<size_t>(t)] = locals++;
   }
   local_.assign(static_cast<size_t>(locals) * ls, 0.0);
-  long shifts = 0;  // M2M: slotted cells with a slotted parent; L2L: locals with a local parent
-  for (int c = 0; c < ns; ++c) {
-    const int parent = scells[static_cast<size_t>(c)].parent;
-    shifts += source_slot_[static_cast<size_t>(c)] >= 0 && parent >= 0 && source_slot_[static_cast<size_t>(parent)] >= 0;
-  }
-  for (int t = 0; t < nt; ++t) {
-    const int parent = tcells[static_cast<size_t>(t)].parent;
-    shifts += local_slot_[static_cast<size_t>(t)] >= 0 && parent >= 0 && local_slot_[static_cast<size_t>(parent)] >= 0;
-  }
-  stats_.shifts = shifts;
+  // M2M: cells with moments whose parent has moments; L2L: the same for local expansions.
+  auto shifts = [](const std::vector<OctreeCell>& cells, const std::vector<int>& slot) {
+    long n = 0;
+    for (size_t c = 0; c < cells.size(); ++c)
+      n += slot[c] >= 0 && cells[c].parent >= 0 && slot[static_cast<size_t>(cells[c].parent)] >= 0;
+    return n;
+  };
+  stats_.shifts = shifts(scells, source_slot_) + shifts(tcells, local_slot_);
   auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
 
   // M2L, up to kTargetBlock sources at a time.

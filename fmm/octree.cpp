@@ -162,17 +162,19 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
   }
 }
 
-}  // namespace fastwake
-
-namespace fastwake {
+namespace {
+double segment_length(const Segments& s, size_t i) {
+  const double dx = s.bx[i] - s.ax[i], dy = s.by[i] - s.ay[i], dz = s.bz[i] - s.az[i];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+}  // namespace
 
 long split_long_segments(const Segments& in, double max_length, Segments& out) {
   const size_t n = in.size();
   std::vector<int> pieces(n, 1);
   size_t total = 0;
   for (size_t i = 0; i < n; ++i) {
-    const double dx = in.bx[i] - in.ax[i], dy = in.by[i] - in.ay[i], dz = in.bz[i] - in.az[i];
-    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double len = segment_length(in, i);
     if (max_length > 0 && len > max_length) pieces[i] = static_cast<int>(std::min(1e6, std::ceil(len / max_length)));
     total += static_cast<size_t>(pieces[i]);
   }
@@ -211,12 +213,9 @@ double median_leaf_extent(const Octree& tree) {
 }
 
 double longest_segment(const Segments& s) {
-  double l2 = 0;
-  for (size_t i = 0; i < s.size(); ++i) {
-    const double dx = s.bx[i] - s.ax[i], dy = s.by[i] - s.ay[i], dz = s.bz[i] - s.az[i];
-    l2 = std::max(l2, dx * dx + dy * dy + dz * dz);
-  }
-  return std::sqrt(l2);
+  double longest = 0;
+  for (size_t i = 0; i < s.size(); ++i) longest = std::max(longest, segment_length(s, i));
+  return longest;
 }
 
 Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces) {

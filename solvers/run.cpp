@@ -164,6 +164,20 @@ LinearOptions resolved_linear(const CaseSpec& c) {
 
 GmresOptions resolved_gmres(const CaseSpec& c) { return resolved_linear(c).gmres; }
 
+// The summary.json block of the GMRES settings and its preconditioner's set-up, shared by steady
+// and unsteady runs (each adds its own iteration counts).
+nlohmann::json gmres_json(const GmresOptions& g, const LinearSummary& L) {
+  nlohmann::json j = {{"tolerance", g.tolerance}, {"restart", g.restart}, {"max_iterations", g.max_iterations},
+                      {"matvec", std::string(to_string(g.matvec))},
+                      {"preconditioner", std::string(to_string(g.preconditioner))}};
+  if (g.preconditioner == GmresPreconditioner::NearField) {
+    j["near_radius"] = g.near_radius;
+    j["near_field_nonzeros"] = L.near_field_nonzeros;
+    j["near_field_setup_s"] = L.setup_seconds;
+  }
+  return j;
+}
+
 std::string describe_case(const CaseSpec& c) {
   const Configuration cfg = build_configuration(c);
   const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
@@ -637,16 +651,10 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     if (c.linear == "gmres") {
       const GmresOptions g = resolved_gmres(c);
       const LinearSummary& L = sol.linear;
-      extra["solver"]["gmres"] = {{"tolerance", g.tolerance}, {"restart", g.restart}, {"max_iterations", g.max_iterations},
-                                  {"matvec", std::string(to_string(g.matvec))},
-                                  {"preconditioner", std::string(to_string(g.preconditioner))},
-                                  {"iterations", L.last_iterations}, {"residual", L.last_residual},
-                                  {"converged", L.converged}};
-      if (g.preconditioner == GmresPreconditioner::NearField) {
-        extra["solver"]["gmres"]["near_radius"] = g.near_radius;
-        extra["solver"]["gmres"]["near_field_nonzeros"] = L.near_field_nonzeros;
-        extra["solver"]["gmres"]["near_field_setup_s"] = L.setup_seconds;
-      }
+      nlohmann::json& j = extra["solver"]["gmres"] = gmres_json(g, L);
+      j["iterations"] = L.last_iterations;
+      j["residual"] = L.last_residual;
+      j["converged"] = L.converged;
       if (!L.converged && !opt.quiet)
         std::fprintf(stderr, "fastwake: warning: GMRES stopped after %d products at relative residual %.3e, above its tolerance %.1e\n",
                      L.last_iterations, L.last_residual, g.tolerance);
@@ -788,17 +796,14 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     if (c.linear == "gmres") {
       const GmresOptions g = resolved_gmres(c);
       const LinearSummary& L = solver.linear_summary();
-      extra["solver"]["gmres"] = {{"tolerance", g.tolerance}, {"restart", g.restart}, {"max_iterations", g.max_iterations},
-                                  {"matvec", std::string(to_string(g.matvec))},
-                                  {"preconditioner", std::string(to_string(g.preconditioner))},
-                                  {"solves", L.solves}, {"iterations", L.last_iterations},
-                                  {"total_iterations", L.total_iterations}, {"max_iterations_used", L.max_iterations_used},
-                                  {"residual", L.last_residual}, {"max_residual", L.max_residual}, {"converged", L.converged}};
-      if (g.preconditioner == GmresPreconditioner::NearField) {
-        extra["solver"]["gmres"]["near_radius"] = g.near_radius;
-        extra["solver"]["gmres"]["near_field_nonzeros"] = L.near_field_nonzeros;
-        extra["solver"]["gmres"]["near_field_setup_s"] = L.setup_seconds;
-      }
+      nlohmann::json& j = extra["solver"]["gmres"] = gmres_json(g, L);
+      j["solves"] = L.solves;
+      j["iterations"] = L.last_iterations;
+      j["total_iterations"] = L.total_iterations;
+      j["max_iterations_used"] = L.max_iterations_used;
+      j["residual"] = L.last_residual;
+      j["max_residual"] = L.max_residual;
+      j["converged"] = L.converged;
       if (!L.converged && !opt.quiet)
         std::fprintf(stderr, "fastwake: warning: GMRES missed its tolerance %.1e in some steps (largest residual %.3e)\n",
                      g.tolerance, L.max_residual);
