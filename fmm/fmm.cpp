@@ -26,7 +26,12 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   // better at 1e-6 but worse at 1e-4.
   p.target_leaf_size = 128;
   p.segment_split = o.segment_split;
-  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(0.17 * term_count(p.order + 1));
+  // Smallest multipole cell: an M2P costs 0.58·term_count(p' + 1) P2P interactions per target lane
+  // (FmmCosts), and the leaf walks' truncated orders p' < p make the typical far cell cheaper than
+  // that bound. Scanned by the work count (bench/README.md): 0.35·term_count(p + 1) needs 8–13 %
+  // less work than 0.17· on the rotor wake at 2e4…3e5 segments (tolerances 1e-3…1e-6), 3 % less
+  // on random clouds and 10 % less on the free wake, and 2 % more on coaxial rings.
+  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(0.35 * term_count(p.order + 1));
   return p;
 }
 
