@@ -3,6 +3,7 @@
 // segments at a set of target points. Implementations: direct summation (the reference), the
 // treecode (fmm/treecode.hpp) and the FMM (fmm/fmm.hpp), and "auto", which picks direct summation
 // or the FMM per evaluation.
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,11 +45,13 @@ struct TreecodeOptions;  // fmm/treecode.hpp
 
 /// "auto" (AutoEvaluator, fmm/fmm.hpp): direct summation below this many interactions
 /// (segments × targets) per evaluation; above, the FMM while it counts less work than direct.
-/// Measured on the rotor-wake sweep at tolerance 1e-6 with the AVX-512 direct kernel
-/// (bench/README.md): the FMM takes 1.15–1.2× as long as direct summation at 2e4 segments × 1e4
-/// targets and is 3.4–6.3× faster at 1e5 × 5e4, so the break-even is near 3e4 segments × 1.5e4
-/// targets ≈ 5e8 interactions.
-inline constexpr double kAutoBreakEvenInteractions = 5e8;
+/// The FMM's cost per interaction grows as the tolerance tightens, so the break-even does too.
+/// Measured by the work count on the rotor-wake sweep (bench/README.md): the FMM counts 0.8 ×
+/// direct summation's work at about 5e3 × 2.6e3 segments × targets (1.3e7 interactions) at
+/// tolerance 1e-3, 1e4 × 5e3 (5e7) at 1e-4, 1.9e4 × 1e4 (2e8) at 1e-6 and 4.5e4 × 2.3e4 (1.1e9)
+/// at 1e-9; 2e8 · (tolerance / 1e-6)^(−0.3) follows these within 2× and errs towards direct
+/// summation (exact) at the ends.
+inline double auto_break_even_interactions(double tolerance) { return 2e8 * std::pow(tolerance / 1e-6, -0.3); }
 
 /// The evaluator of `kind` with the shared kernel; `tree` holds the fast evaluators' accuracy
 /// options (nullptr: defaults, relative tolerance 1e-6).

@@ -124,7 +124,7 @@ class FmmEvaluator final : public VelocityEvaluator {
 };
 
 /// "auto": direct summation below `break_even` interactions (segments × targets) per evaluation
-/// (kAutoBreakEvenInteractions by default); above, the FMM, as long as its counted work
+/// (by default auto_break_even_interactions(options.tolerance), fmm/evaluator.hpp); above, the FMM, as long as its counted work
 /// (FmmStats::work) stays below kAutoWorkRatio × direct summation's interactions. An FMM evaluation
 /// that counts more (a wake so tangled, or of segments so long, that most pairs are near) sends
 /// the following evaluations to direct summation until their interaction count has grown by the
@@ -135,8 +135,11 @@ inline constexpr double kAutoRetryGrowth = 1.25;
 
 class AutoEvaluator final : public VelocityEvaluator {
  public:
-  AutoEvaluator(SegmentKernel kernel, const TreecodeOptions& options, double break_even = kAutoBreakEvenInteractions)
-      : direct_(kernel), fmm_(kernel, options), break_even_(break_even) {}
+  /// break_even < 0: auto_break_even_interactions(options.tolerance).
+  AutoEvaluator(SegmentKernel kernel, const TreecodeOptions& options, double break_even = -1)
+      : direct_(kernel),
+        fmm_(kernel, options),
+        break_even_(break_even >= 0 ? break_even : auto_break_even_interactions(options.tolerance)) {}
   std::string_view name() const override { return "auto"; }
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
 
@@ -147,6 +150,8 @@ class AutoEvaluator final : public VelocityEvaluator {
   /// Calls that found the FMM counting more work than direct summation.
   long fmm_fallbacks() const { return fallbacks_; }
   const FmmEvaluator& fmm() const { return fmm_; }
+  /// The interactions per evaluation from which the FMM is taken.
+  double break_even() const { return break_even_; }
 
  private:
   DirectEvaluator direct_;

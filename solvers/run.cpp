@@ -846,7 +846,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", fp.order}, {"theta", fp.theta},
                        {"leaf_size", fp.leaf_size}, {"core_epsilon", fp.core_epsilon}};
     if (c.evaluator == "auto") {
-      extra_evaluator["auto_break_even_interactions"] = kAutoBreakEvenInteractions;
+      extra_evaluator["auto_break_even_interactions"] = auto_break_even_interactions(c.fmm_tolerance);
       extra_evaluator["auto_work_ratio"] = kAutoWorkRatio;
     }
   }

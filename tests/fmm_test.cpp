@@ -316,12 +316,25 @@ TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
   a->induced_velocity(s, t, va);
   direct.induced_velocity(s, t, vb);
   EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
-  static_assert(kAutoBreakEvenInteractions > 2e5 && kAutoBreakEvenInteractions < 6e8);
+  EXPECT_GT(auto_break_even_interactions(1e-6), 2e5);
+  EXPECT_LT(auto_break_even_interactions(1e-6), 6e8);
   cloud(40000, 15000, s, t);  // 6e8 interactions: the FMM, bit for bit
   a->induced_velocity(s, t, va);
   fast.induced_velocity(s, t, vb);
   EXPECT_EQ((va - vb).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(a->name(), "auto");
+
+  // The break-even follows the tolerance: 3.2e7 interactions take the FMM at 1e-3 (its work there
+  // is a fraction of direct summation's), direct summation at 1e-6.
+  EXPECT_GT(auto_break_even_interactions(1e-6), 4 * auto_break_even_interactions(1e-3));
+  EXPECT_GT(auto_break_even_interactions(1e-9), 4 * auto_break_even_interactions(1e-6));
+  cloud(8000, 4000, s, t);
+  AutoEvaluator loose(k, TreecodeOptions{1e-3}), tight(k, TreecodeOptions{1e-6});
+  loose.induced_velocity(s, t, va);
+  tight.induced_velocity(s, t, vb);
+  EXPECT_EQ(loose.last_choice(), EvaluatorKind::Fmm);
+  EXPECT_EQ(tight.last_choice(), EvaluatorKind::Direct);
+  EXPECT_LT((va - vb).norm(), 1e-3 * vb.norm());
 }
 
 }  // namespace fastwake
