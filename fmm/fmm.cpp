@@ -320,7 +320,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     std::vector<double> scratch(static_cast<size_t>(expansion_.evaluate_scratch_size()));
     std::vector<int> stack;
     stack.reserve(stack_capacity(S));
-#pragma omp for schedule(dynamic, 4)
+#pragma omp for schedule(dynamic, 1)
     for (long li = 0; li < nleaves; ++li) {
       const int leaf = leaves[static_cast<size_t>(li)];
       for_target_blocks(T, tcells[static_cast<size_t>(leaf)], su, sv, sw,
