@@ -17,10 +17,11 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   // Measured (tests/fmm_test.cpp, bench/README.md): relative L2 error ≈ C·θ^(p+1) with the pair
   // criterion (r_T + r_S)/R < θ; see fmm/README.md for the table behind these choices.
   const double tol = o.tolerance;
-  // θ = 0.4 below 1e-4 (was 0.45 down to 1e-7): with the cost balance below, 6–12 % less work on
-  // the rotor wake at 2e4…3e5 segments and on rings, +6 % on a 1e5 random cloud (work-count scan,
-  // bench/README.md); 0.35 and 0.45 were worse, and ≥ 1e-4 θ = 0.5 stays the best of 0.45…0.55.
-  p.theta = o.theta > 0 ? o.theta : (tol >= 1e-4 ? 0.5 : 0.4);
+  // θ = 0.4 from 1e-4 to 1e-7 (was 0.45): with the cost balance below, 6–12 % less work on the
+  // rotor wake at 2e4…3e5 segments and on rings, +6 % on a 1e5 random cloud (work-count scan,
+  // bench/README.md); 0.35 and 0.45 were worse there, and ≥ 1e-4 θ = 0.5 stays the best of
+  // 0.45…0.55. Below 1e-7, θ = 0.35 (p = 16 at 1e-9): 6–8 % less work than 0.4 on the rotor wake.
+  p.theta = o.theta > 0 ? o.theta : (tol >= 1e-4 ? 0.5 : (tol >= 1e-7 ? 0.4 : 0.35));
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
