@@ -1,5 +1,7 @@
 #include "fmm/treecode.hpp"
 
+#include "fmm/fmm.hpp"  // FmmCosts: the work count
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,9 +22,11 @@ std::string TreecodeOptions::validate() const {
 }
 
 namespace {
-// Cost of one multipole term relative to one exact segment, both for a block of kTargetBlock targets
-// (measured 0.17 for p = 4…14 with the AVX-512 clones of both loops).
-constexpr double kFarCostPerTerm = 0.17;
+// Smallest multipole cell as a fraction of term_count(p + 1). Scanned with the work count (TreecodeStats
+// ::work, bench/README.md): 0.35 counts 11–14 % less work than the earlier 0.17 on the rotor wake at
+// 2e4 and 1e5 segments (tolerances 1e-3, 1e-4, 1e-6), 1.5 % less on a random cloud and 1 % more on
+// coaxial rings; it is the FMM's factor too.
+constexpr double kMinFarFactor = 0.35;
 }  // namespace
 
 TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
@@ -44,9 +48,9 @@ TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
   p.segment_split = o.segment_split;
-  // A multipole evaluation costs ~18 flops per derivative term and target, an exact segment ~60 plus
-  // a square root and divisions: below this many segments the cell is cheaper summed exactly.
-  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(kFarCostPerTerm * term_count(p.order + 1));
+  // An M2P costs up to 0.58·term_count(p' + 1) exact interactions per target (FmmCosts), less where
+  // the order is truncated: below this many segments the cell is cheaper summed exactly.
+  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(kMinFarFactor * term_count(p.order + 1));
   return p;
 }
 
@@ -159,10 +163,10 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   // Traversal, one target block at a time.
   t0 = Clock::now();
   const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size};
-  long far_evaluations = 0, near_pairs = 0;
+  long far_evaluations = 0, near_pairs = 0, far_terms = 0;
   const long nb = blocks.blocks();
   const long m = static_cast<long>(targets.cols());
-#pragma omp parallel reduction(+ : far_evaluations, near_pairs)
+#pragma omp parallel reduction(+ : far_evaluations, near_pairs, far_terms)
   {
     std::vector<double> scratch(static_cast<size_t>(expansion_.evaluate_scratch_size()));
     std::vector<int> stack;
@@ -191,10 +195,18 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
     }
     far_evaluations += vis.far_evaluations;
     near_pairs += vis.near_pairs;
+    far_terms += vis.far_terms;
   }
   stats_.far_evaluations = far_evaluations;
   stats_.near_pairs = near_pairs;
+  stats_.far_terms = far_terms;
   stats_.traversal_s = seconds_since(t0);
+  for (size_t ci = 0; ci < cells.size(); ++ci)
+    stats_.shifts += slot_[ci] >= 0 && cells[ci].parent >= 0 && slot_[static_cast<size_t>(cells[ci].parent)] >= 0;
+  const double terms = term_count(params_.order);
+  stats_.work = static_cast<double>(near_pairs) + kTargetBlock * FmmCosts::m2p_term * static_cast<double>(far_terms) +
+                FmmCosts::p2m_term * terms * static_cast<double>(tree.segments().size()) +
+                FmmCosts::shift_term * terms * static_cast<double>(stats_.shifts);
 }
 
 }  // namespace fastwake

@@ -183,7 +183,12 @@ struct TreecodeStats {
   long cells = 0, leaves = 0, levels = 0;
   long far_evaluations = 0;  ///< (cell, target block) multipole evaluations
   long near_pairs = 0;       ///< (segment, target lane) exact evaluations, padding included
+  long far_terms = 0;        ///< Σ term_count(p' + 1) over the far evaluations
+  long shifts = 0;           ///< M2M operations
   long split_pieces = 0;     ///< pieces added by cutting long segments (source_tree())
+  /// The operation count in units of one exact (segment, target lane) interaction, weighted as the
+  /// FMM's (FmmStats::work, FmmCosts in fmm/fmm.hpp): near pairs, M2P terms, P2M terms, M2M shifts.
+  double work = 0;
 };
 
 class TreecodeEvaluator final : public VelocityEvaluator {

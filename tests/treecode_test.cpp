@@ -291,6 +291,26 @@ TEST(TreecodeEvaluator, SingularLawMeetsTolerancesThroughMultipoles) {
 // With nothing accepted (tiny θ) the treecode is the P2P kernel over all segments in tree order:
 // equal to direct to rounding for every target, including those inside cores and exactly on end
 // points (zero contribution) — for every core model.
+// The work count: with an opening angle too small to accept anything, every (segment, target lane)
+// pair is near and there are no multipole terms; with the default angle the multipoles replace
+// most pairs, and the count (in exact interactions) falls below direct summation's.
+TEST(TreecodeEvaluator, CountsItsWork) {
+  const Problem p = random_cloud(4000, 2000, 23);
+  Points out;
+  TreecodeOptions closed;
+  closed.theta = 1e-6;
+  TreecodeEvaluator none(SegmentKernel{}, closed), normal(SegmentKernel{}, TreecodeOptions{1e-3});
+  none.induced_velocity(p.segments, p.targets, out);
+  const long lanes = (p.targets.cols() + kTargetBlock - 1) / kTargetBlock * kTargetBlock;
+  EXPECT_EQ(none.last_stats().far_terms, 0);
+  EXPECT_EQ(none.last_stats().near_pairs, static_cast<long>(p.segments.size()) * lanes);
+  EXPECT_GE(none.last_stats().work, static_cast<double>(none.last_stats().near_pairs));
+  normal.induced_velocity(p.segments, p.targets, out);
+  const TreecodeStats& st = normal.last_stats();
+  EXPECT_GT(st.far_terms, st.far_evaluations);  // at least term_count(2) = 10 terms each
+  EXPECT_LT(st.work, 0.8 * static_cast<double>(p.segments.size()) * static_cast<double>(lanes));
+}
+
 TEST(TreecodeEvaluator, NearFieldIsTheDirectKernel) {
   Problem p = random_cloud(500, 300, 31);
   for (int t = 20; t < 40; ++t) {  // inside cores: on the segment, off its line by rc/3
