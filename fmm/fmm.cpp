@@ -30,21 +30,21 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   // better at 1e-6 but worse at 1e-4.
   p.target_leaf_size = 128;
   p.segment_split = o.segment_split;
-  // Smallest multipole cell: an M2P costs 0.58·term_count(p' + 1) P2P interactions per target lane
-  // (FmmCosts), and the leaf walks' truncated orders p' < p make the typical far cell cheaper than
-  // that bound. Scanned by the work count (bench/README.md): 0.35·term_count(p + 1) needs 8–13 %
-  // less work than 0.17· on the rotor wake at 2e4…3e5 segments (tolerances 1e-3…1e-6), 3 % less
-  // on random clouds and 10 % less on the free wake, and 2 % more on coaxial rings.
-  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(0.35 * term_count(p.order + 1));
+  p.min_far_size =  // kMinFarFactor (fmm/treecode.hpp): the cost balance of M2P against P2P
+      o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(kMinFarFactor * term_count(p.order + 1));
   return p;
 }
 
-double fmm_work(const FmmStats& st, int order, long segments) {
+double evaluator_work(long near_pairs, long far_terms, long m2l, long shifts, int order, long segments) {
   const double terms = term_count(order);
-  return static_cast<double>(st.near_pairs) + kTargetBlock * FmmCosts::m2p_term * static_cast<double>(st.far_terms) +
-         FmmCosts::m2l_pair * static_cast<double>(m2l_pair_count(order)) * static_cast<double>(st.m2l) +
+  return static_cast<double>(near_pairs) + kTargetBlock * FmmCosts::m2p_term * static_cast<double>(far_terms) +
+         FmmCosts::m2l_pair * static_cast<double>(m2l_pair_count(order)) * static_cast<double>(m2l) +
          FmmCosts::p2m_term * terms * static_cast<double>(segments) +
-         FmmCosts::shift_term * terms * static_cast<double>(st.shifts);
+         FmmCosts::shift_term * terms * static_cast<double>(shifts);
+}
+
+double fmm_work(const FmmStats& st, int order, long segments) {
+  return evaluator_work(st.near_pairs, st.far_terms, st.m2l, st.shifts, order, segments);
 }
 
 void build_interaction_lists(const Octree& T, const Octree& S, const FmmParameters& prm, const SegmentKernel& kernel,

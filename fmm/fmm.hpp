@@ -93,7 +93,12 @@ struct FmmCosts {
   static constexpr double m2p_term = 0.58, m2l_pair = 0.33, p2m_term = 2.6, shift_term = 40;
 };
 
-/// The work of one evaluation (FmmStats::work) from its counts.
+/// The work of one evaluation in units of one exact (segment, target lane) interaction, from its
+/// counts weighted by FmmCosts: near pairs, Σ term_count(p' + 1) over the M2Ps, M2L operations,
+/// M2M/L2L shifts, and the P2M of `segments` segments at `order`. The treecode counts its own with
+/// m2l = 0 (TreecodeStats::work).
+double evaluator_work(long near_pairs, long far_terms, long m2l, long shifts, int order, long segments);
+/// The work of one FMM evaluation (FmmStats::work) from its counts.
 double fmm_work(const FmmStats& stats, int order, long segments);
 
 /// The traversal on its own (for tests and the evaluator): fills `lists` for the trees.
@@ -124,11 +129,11 @@ class FmmEvaluator final : public VelocityEvaluator {
 };
 
 /// "auto": direct summation below `break_even` interactions (segments × targets) per evaluation
-/// (by default auto_break_even_interactions(options.tolerance), fmm/evaluator.hpp); above, the FMM, as long as its counted work
-/// (FmmStats::work) stays below kAutoWorkRatio × direct summation's interactions. An FMM evaluation
-/// that counts more (a wake so tangled, or of segments so long, that most pairs are near) sends
-/// the following evaluations to direct summation until their interaction count has grown by the
-/// factor kAutoRetryGrowth, when the FMM is tried again. The choice depends on the geometry only,
+/// (by default auto_break_even_interactions(options.tolerance), fmm/evaluator.hpp); above, the
+/// FMM, as long as its counted work (FmmStats::work) stays below kAutoWorkRatio × direct
+/// summation's interactions. An FMM evaluation that counts more (a wake so tangled, or of segments
+/// so long, that most pairs are near) sends the following evaluations to direct summation until
+/// their interaction count has grown by the factor kAutoRetryGrowth, when the FMM is tried again. The choice depends on the geometry only,
 /// never on timings, so a run repeats exactly.
 inline constexpr double kAutoWorkRatio = 0.8;   // the work model runs ≈ 0.8–1.3× the measured time ratio (bench/README)
 inline constexpr double kAutoRetryGrowth = 1.25;

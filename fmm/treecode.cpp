@@ -1,11 +1,11 @@
 #include "fmm/treecode.hpp"
 
-#include "fmm/fmm.hpp"  // FmmCosts: the work count
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+
+#include "fmm/fmm.hpp"  // FmmCosts and evaluator_work(): the work count
 
 namespace fastwake {
 
@@ -21,13 +21,6 @@ std::string TreecodeOptions::validate() const {
   return {};
 }
 
-namespace {
-// Smallest multipole cell as a fraction of term_count(p + 1). Scanned with the work count (TreecodeStats
-// ::work, bench/README.md): 0.35 counts 11–14 % less work than the earlier 0.17 on the rotor wake at
-// 2e4 and 1e5 segments (tolerances 1e-3, 1e-4, 1e-6), 1.5 % less on a random cloud and 1 % more on
-// coaxial rings; it is the FMM's factor too.
-constexpr double kMinFarFactor = 0.35;
-}  // namespace
 
 TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   if (const std::string why = o.validate(); !why.empty()) throw std::invalid_argument("treecode: " + why);
@@ -203,10 +196,8 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   stats_.traversal_s = seconds_since(t0);
   for (size_t ci = 0; ci < cells.size(); ++ci)
     stats_.shifts += slot_[ci] >= 0 && cells[ci].parent >= 0 && slot_[static_cast<size_t>(cells[ci].parent)] >= 0;
-  const double terms = term_count(params_.order);
-  stats_.work = static_cast<double>(near_pairs) + kTargetBlock * FmmCosts::m2p_term * static_cast<double>(far_terms) +
-                FmmCosts::p2m_term * terms * static_cast<double>(tree.segments().size()) +
-                FmmCosts::shift_term * terms * static_cast<double>(stats_.shifts);
+  stats_.work = evaluator_work(near_pairs, far_terms, 0, stats_.shifts, params_.order,
+                               static_cast<long>(tree.segments().size()));
 }
 
 }  // namespace fastwake

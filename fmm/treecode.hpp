@@ -48,6 +48,14 @@ struct TreecodeOptions {
   std::string validate() const;
 };
 
+/// Smallest multipole cell of both fast evaluators, as a fraction of term_count(p + 1) (the default
+/// `min_far_size`). An M2P costs up to 0.58·term_count(p' + 1) exact interactions per target lane
+/// (FmmCosts in fmm/fmm.hpp), less where the order is truncated, so the factor was scanned with the
+/// work count (bench/README.md): 0.35 counts 8–14 % less work than the earlier 0.17 on the rotor
+/// wake at 2e4…3e5 segments and tolerances 1e-3…1e-6 (treecode and FMM), 1.5–3 % less on random
+/// clouds, 10 % less on the free wake (FMM), and 1–2 % more on coaxial rings.
+inline constexpr double kMinFarFactor = 0.35;
+
 /// The resolved settings (options with the tolerance-driven defaults filled in).
 struct TreecodeParameters {
   int order = 0;
