@@ -133,8 +133,8 @@ class FmmEvaluator final : public VelocityEvaluator {
 /// FMM, as long as its counted work (FmmStats::work) stays below kAutoWorkRatio × direct
 /// summation's interactions. An FMM evaluation that counts more (a wake so tangled, or of segments
 /// so long, that most pairs are near) sends the following evaluations to direct summation until
-/// their interaction count has grown by the factor kAutoRetryGrowth, when the FMM is tried again. The choice depends on the geometry only,
-/// never on timings, so a run repeats exactly.
+/// their interaction count has grown by the factor kAutoRetryGrowth, when the FMM is tried again.
+/// The choice depends on the geometry only, never on timings, so a run repeats exactly.
 inline constexpr double kAutoWorkRatio = 0.8;   // the work model runs ≈ 0.8–1.3× the measured time ratio (bench/README)
 inline constexpr double kAutoRetryGrowth = 1.25;
 
