@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 #include "fmm/fmm.hpp"
 #include "fmm/p2p.hpp"
@@ -30,35 +31,44 @@ std::optional<EvaluatorKind> evaluator_kind_from_string(std::string_view s) {
 namespace {
 
 constexpr int kBlock = kTargetBlock;
+// Sources per pass: 8 arrays × 8192 doubles = 512 KiB, inside a core's L2. Every thread runs its
+// target blocks over one chunk of segments before the next, so a long wake streams from memory
+// once per chunk and thread instead of once per target block (at 10⁶ segments the whole set is
+// 64 MB).
+constexpr size_t kSourceChunk = 8192;
 
 }  // namespace
 
-// Blocks of kBlock targets against all segments through the shared P2P block kernel (fmm/p2p.hpp):
-// every target sums its sources one by one in source order, so the result does not depend on the
-// thread count (bit for bit); it matches the scalar loop over SegmentKernel to a few ulp per pair.
+// Blocks of kBlock targets against the segments through the shared P2P block kernel (fmm/p2p.hpp),
+// chunk after chunk of sources: every target sums its sources one by one in source order (the
+// partial sums wait in memory between chunks, exactly), so the result is bit for bit that of one
+// pass and does not depend on the thread count; it matches the scalar loop over SegmentKernel to a
+// few ulp per pair.
 void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets, Points& out) {
-  out.resize(3, targets.cols());
+  out.setZero(3, targets.cols());
   if (targets.cols() == 0) return;
   const Eigen::Index m = targets.cols();
   const Eigen::Index blocks = (m + kBlock - 1) / kBlock;
-  const SegmentRange all = SegmentRange::of(s, 0, s.size());
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index blk = 0; blk < blocks; ++blk) {
-    alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock], u[kBlock] = {}, v[kBlock] = {}, w[kBlock] = {};
-    const Eigen::Index t0 = blk * kBlock;
-    for (int t = 0; t < kBlock; ++t) {
-      const Eigen::Index i = std::min<Eigen::Index>(t0 + t, m - 1);  // pad with the last target
-      tx[t] = targets(0, i);
-      ty[t] = targets(1, i);
-      tz[t] = targets(2, i);
-    }
-    p2p_block(kernel_, all, tx, ty, tz, u, v, w);
-    for (int t = 0; t < kBlock && t0 + t < m; ++t) {
-      out(0, t0 + t) = u[t];
-      out(1, t0 + t) = v[t];
-      out(2, t0 + t) = w[t];
+  const size_t lanes = static_cast<size_t>(blocks) * kBlock;
+  // Targets padded with the last one, and the running sums: [x | y | z] and [u | v | w], lanes each.
+  std::vector<double> t(3 * lanes), acc(3 * lanes, 0.0);
+  for (size_t i = 0; i < lanes; ++i) {
+    const Eigen::Index j = std::min<Eigen::Index>(static_cast<Eigen::Index>(i), m - 1);
+    for (int d = 0; d < 3; ++d) t[d * lanes + i] = targets(d, j);
+  }
+  const size_t n = s.size();
+#pragma omp parallel
+  for (size_t c0 = 0; c0 < n; c0 += kSourceChunk) {
+    const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk));
+#pragma omp for schedule(static)
+    for (Eigen::Index blk = 0; blk < blocks; ++blk) {
+      const size_t i = static_cast<size_t>(blk) * kBlock;
+      p2p_block(kernel_, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],
+                &acc[2 * lanes + i]);
     }
   }
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (int d = 0; d < 3; ++d) out(d, j) = acc[static_cast<size_t>(d) * lanes + static_cast<size_t>(j)];
 }
 
 std::unique_ptr<VelocityEvaluator> make_evaluator(EvaluatorKind kind, const SegmentKernel& kernel,
