@@ -130,6 +130,33 @@ TEST(DirectEvaluator, BitIdenticalForOneAndTwoThreads) {
   EXPECT_GT(one.norm(), 0.0);
 }
 
+// Long source sets run in chunks of 8,192 segments (fmm/evaluator.cpp): 20,001 segments make two
+// full chunks and a partial one. Every chunk must count once, in order, against the reference loop,
+// and with 1 and 2 threads alike.
+TEST(DirectEvaluator, SourceChunksCoverEverySegmentOnce) {
+  ThreadCountGuard guard;
+  const Segments s = random_segments(20001, 31);
+  const Points targets = random_targets(37, 32);
+  const SegmentKernel k{};
+  DirectEvaluator ev(k);
+  Points one, two;
+  omp_set_num_threads(1);
+  ev.induced_velocity(s, targets, one);
+  omp_set_num_threads(2);
+  ev.induced_velocity(s, targets, two);
+  EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
+  const Points ref = loop_reference(k, s, targets);
+  for (Eigen::Index t = 0; t < targets.cols(); ++t) {
+    double magnitudes = 0;
+    for (size_t j = 0; j < s.size(); ++j)
+      magnitudes += k.velocity(targets.col(t), Vec3(s.ax[j], s.ay[j], s.az[j]), Vec3(s.bx[j], s.by[j], s.bz[j]),
+                               s.gamma[j], s.rc[j])
+                        .norm();
+    // As above: a few ulp per pair (the last chunk alone is ≈ 18 % of the magnitudes, far above this).
+    EXPECT_LE((one.col(t) - ref.col(t)).norm(), 1e-14 * magnitudes) << "target " << t;
+  }
+}
+
 TEST(DirectEvaluator, EmptySegmentSetGivesZeros) {
   const Segments none;
   const Points targets = random_targets(17, 3);
