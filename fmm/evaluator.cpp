@@ -45,7 +45,7 @@ constexpr size_t kSourceChunk = 8192;
 // pass and does not depend on the thread count; it matches the scalar loop over SegmentKernel to a
 // few ulp per pair.
 void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets, Points& out) {
-  out.setZero(3, targets.cols());
+  out.resize(3, targets.cols());
   if (targets.cols() == 0) return;
   const Eigen::Index m = targets.cols();
   const Eigen::Index blocks = (m + kBlock - 1) / kBlock;

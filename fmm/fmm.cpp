@@ -43,6 +43,13 @@ double evaluator_work(long near_pairs, long far_terms, long m2l, long shifts, in
          FmmCosts::shift_term * terms * static_cast<double>(shifts);
 }
 
+long shift_count(const std::vector<OctreeCell>& cells, const std::vector<int>& slot) {
+  long n = 0;
+  for (size_t c = 0; c < cells.size(); ++c)
+    n += slot[c] >= 0 && cells[c].parent >= 0 && slot[static_cast<size_t>(cells[c].parent)] >= 0;
+  return n;
+}
+
 double fmm_work(const FmmStats& st, int order, long segments) {
   return evaluator_work(st.near_pairs, st.far_terms, st.m2l, st.shifts, order, segments);
 }
@@ -230,13 +237,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   }
   local_.assign(static_cast<size_t>(locals) * ls, 0.0);
   // M2M: cells with moments whose parent has moments; L2L: the same for local expansions.
-  auto shifts = [](const std::vector<OctreeCell>& cells, const std::vector<int>& slot) {
-    long n = 0;
-    for (size_t c = 0; c < cells.size(); ++c)
-      n += slot[c] >= 0 && cells[c].parent >= 0 && slot[static_cast<size_t>(cells[c].parent)] >= 0;
-    return n;
-  };
-  stats_.shifts = shifts(scells, source_slot_) + shifts(tcells, local_slot_);
+  stats_.shifts = shift_count(scells, source_slot_) + shift_count(tcells, local_slot_);
   auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
 
   // M2L, up to kTargetBlock sources at a time.

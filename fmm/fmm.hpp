@@ -98,6 +98,9 @@ struct FmmCosts {
 /// M2M/L2L shifts, and the P2M of `segments` segments at `order`. The treecode counts its own with
 /// m2l = 0 (TreecodeStats::work).
 double evaluator_work(long near_pairs, long far_terms, long m2l, long shifts, int order, long segments);
+/// M2M (or L2L) shifts of a tree whose cells carry an expansion where slot[cell] ≥ 0: the cells
+/// with an expansion whose parent has one.
+long shift_count(const std::vector<OctreeCell>& cells, const std::vector<int>& slot);
 /// The work of one FMM evaluation (FmmStats::work) from its counts.
 double fmm_work(const FmmStats& stats, int order, long segments);
 

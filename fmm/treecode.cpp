@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fmm/fmm.hpp"  // FmmCosts and evaluator_work(): the work count
+#include "fmm/fmm.hpp"  // evaluator_work() and shift_count(): the work count
 
 namespace fastwake {
 
@@ -20,7 +20,6 @@ std::string TreecodeOptions::validate() const {
     return "segment_split must be 0 (off) or at least 0.5, got " + std::to_string(segment_split);
   return {};
 }
-
 
 TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   if (const std::string why = o.validate(); !why.empty()) throw std::invalid_argument("treecode: " + why);
@@ -194,8 +193,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   stats_.near_pairs = near_pairs;
   stats_.far_terms = far_terms;
   stats_.traversal_s = seconds_since(t0);
-  for (size_t ci = 0; ci < cells.size(); ++ci)
-    stats_.shifts += slot_[ci] >= 0 && cells[ci].parent >= 0 && slot_[static_cast<size_t>(cells[ci].parent)] >= 0;
+  stats_.shifts = shift_count(cells, slot_);
   stats_.work = evaluator_work(near_pairs, far_terms, 0, stats_.shifts, params_.order,
                                static_cast<long>(tree.segments().size()));
 }

@@ -288,9 +288,6 @@ TEST(TreecodeEvaluator, SingularLawMeetsTolerancesThroughMultipoles) {
   }
 }
 
-// With nothing accepted (tiny θ) the treecode is the P2P kernel over all segments in tree order:
-// equal to direct to rounding for every target, including those inside cores and exactly on end
-// points (zero contribution) — for every core model.
 // The work count: with an opening angle too small to accept anything, every (segment, target lane)
 // pair is near and there are no multipole terms; with the default angle the multipoles replace
 // most pairs, and the count (in exact interactions) falls below direct summation's.
@@ -311,6 +308,9 @@ TEST(TreecodeEvaluator, CountsItsWork) {
   EXPECT_LT(st.work, 0.8 * static_cast<double>(p.segments.size()) * static_cast<double>(lanes));
 }
 
+// With nothing accepted (tiny θ) the treecode is the P2P kernel over all segments in tree order:
+// equal to direct to rounding for every target, including those inside cores and exactly on end
+// points (zero contribution) — for every core model.
 TEST(TreecodeEvaluator, NearFieldIsTheDirectKernel) {
   Problem p = random_cloud(500, 300, 31);
   for (int t = 20; t < 40; ++t) {  // inside cores: on the segment, off its line by rc/3
