@@ -15,9 +15,9 @@
 //             roots and one division: the same operations in the same order as segment_velocity,
 //             hence its bits (the compiler vectorises it over the 8 targets with SSE2 or NEON).
 //   avx2      4 lanes × 2 registers, explicit FMA, square roots and one division per interaction.
-//   avx512    8 lanes, explicit FMA, no square root and no division: _mm512_rsqrt14_pd and
-//             _mm512_rcp14_pd (relative error < 2⁻¹⁴) refined to double precision by one polynomial
-//             correction step each (see rsqrt and rcp below).
+//   avx512    8 lanes, explicit FMA, no square root and no division: two _mm512_rsqrt14_pd
+//             (relative error < 2⁻¹⁴) per interaction, each refined to double precision by one
+//             polynomial correction step (see rsqrt below; the form is in fmm/p2p_body.inc).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define FASTWAKE_X86_SIMD 1
 #include <immintrin.h>
@@ -57,12 +57,11 @@ FASTWAKE_INLINE V vmax(V a, V b) { return a > b ? a : b; }
 FASTWAKE_INLINE V vsqrt(V a) { return std::sqrt(a); }
 FASTWAKE_INLINE V vdiv(V a, V b) { return a / b; }
 FASTWAKE_INLINE V rsqrt(V a) { return 1.0 / std::sqrt(a); }
-FASTWAKE_INLINE V rcp(V a) { return 1.0 / a; }
 FASTWAKE_INLINE Mask keep_mask(V c2, V thr) { return !(c2 <= thr); }
 FASTWAKE_INLINE Mask and_not_less(Mask k, V c2, V core) { return k & !(c2 < core); }
 FASTWAKE_INLINE V keep(Mask k, V x) { return k ? x : 0.0; }
+FASTWAKE_INLINE V keep_fmsub(Mask k, V a, V b, V c) { return k ? a * b - c : 0.0; }
 FASTWAKE_INLINE V den_general(V c2, V core_n, int n) { return std::pow(std::pow(c2, n) + core_n, 1.0 / n); }
-FASTWAKE_INLINE V inv_den_general(V c2, V core_n, int n) { return 1.0 / den_general(c2, core_n, n); }
 
 #define FASTWAKE_LANE_LOOP _Pragma("omp simd")
 #include "fmm/p2p_body.inc"
@@ -94,11 +93,11 @@ FASTWAKE_INLINE V vmax(V a, V b) { return _mm256_max_pd(a, b); }  // a > b ? a :
 FASTWAKE_INLINE V vsqrt(V a) { return _mm256_sqrt_pd(a); }
 FASTWAKE_INLINE V vdiv(V a, V b) { return _mm256_div_pd(a, b); }
 FASTWAKE_INLINE V rsqrt(V a) { return _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(a)); }
-FASTWAKE_INLINE V rcp(V a) { return _mm256_div_pd(_mm256_set1_pd(1.0), a); }
 // Unordered predicates so that NaN is kept (as in the reference: its zero test is false for NaN).
 FASTWAKE_INLINE Mask keep_mask(V c2, V thr) { return _mm256_cmp_pd(c2, thr, _CMP_NLE_UQ); }
 FASTWAKE_INLINE Mask and_not_less(Mask k, V c2, V core) { return _mm256_and_pd(k, _mm256_cmp_pd(c2, core, _CMP_NLT_UQ)); }
 FASTWAKE_INLINE V keep(Mask k, V x) { return _mm256_and_pd(k, x); }
+FASTWAKE_INLINE V keep_fmsub(Mask k, V a, V b, V c) { return _mm256_and_pd(k, _mm256_fmsub_pd(a, b, c)); }
 FASTWAKE_INLINE V den_general(V c2, V core_n, int n) {
   alignas(32) double a[kLanes], c[kLanes];
   _mm256_store_pd(a, c2);
@@ -106,7 +105,6 @@ FASTWAKE_INLINE V den_general(V c2, V core_n, int n) {
   for (int l = 0; l < kLanes; ++l) a[l] = std::pow(std::pow(a[l], n) + c[l], 1.0 / n);
   return _mm256_load_pd(a);
 }
-FASTWAKE_INLINE V inv_den_general(V c2, V core_n, int n) { return rcp(den_general(c2, core_n, n)); }
 
 #include "fmm/p2p_body.inc"
 
@@ -150,19 +148,11 @@ FASTWAKE_INLINE V rsqrt(V x) {
   return _mm512_fmadd_pd(_mm512_mul_pd(y, e), p, y);
 }
 
-// 1/x likewise: y = rcp14(x) = (1 + δ)/x, e = 1 − x·y (|e| < 2⁻¹⁴, exact to one rounding of e),
-// 1/x = y/(1 − e) = y + y·(e + e² + e³) + O(e⁴ = 2⁻⁵⁶): one full-size rounding, ≈ 0.5 ulp.
-FASTWAKE_INLINE V rcp(V x) {
-  const V y = _mm512_maskz_rcp14_pd(kAll, x);
-  const V e = _mm512_fnmadd_pd(x, y, _mm512_set1_pd(1.0));
-  const V p = _mm512_fmadd_pd(_mm512_fmadd_pd(e, e, e), e, e);
-  return _mm512_fmadd_pd(y, p, y);
-}
-
 // Unordered predicates so that NaN is kept (as in the reference: its zero test is false for NaN).
 FASTWAKE_INLINE Mask keep_mask(V c2, V thr) { return _mm512_cmp_pd_mask(c2, thr, _CMP_NLE_UQ); }
 FASTWAKE_INLINE Mask and_not_less(Mask k, V c2, V core) { return _mm512_mask_cmp_pd_mask(k, c2, core, _CMP_NLT_UQ); }
 FASTWAKE_INLINE V keep(Mask k, V x) { return _mm512_maskz_mov_pd(k, x); }
+FASTWAKE_INLINE V keep_fmsub(Mask k, V a, V b, V c) { return _mm512_maskz_fmsub_pd(k, a, b, c); }
 FASTWAKE_INLINE V den_general(V c2, V core_n, int n) {
   alignas(64) double a[kLanes], c[kLanes];
   _mm512_store_pd(a, c2);
@@ -170,7 +160,6 @@ FASTWAKE_INLINE V den_general(V c2, V core_n, int n) {
   for (int l = 0; l < kLanes; ++l) a[l] = std::pow(std::pow(a[l], n) + c[l], 1.0 / n);
   return _mm512_load_pd(a);
 }
-FASTWAKE_INLINE V inv_den_general(V c2, V core_n, int n) { return rcp(den_general(c2, core_n, n)); }
 
 #include "fmm/p2p_body.inc"
 

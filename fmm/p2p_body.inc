@@ -1,25 +1,29 @@
 // The P2P source loop, written once against a small set of lane operations and included by
 // fmm/p2p.cpp inside one namespace per instruction set (portable, AVX2, AVX-512), each under its own
 // `#pragma GCC target`. Not a header: it expects the including namespace to define
-//   V, Mask, kLanes (doubles per V), kRsqrt (true: division-free form with rsqrt/rcp),
-//   load, store, bcast, add, sub, mul, fmadd (a·b+c), fmsub (a·b−c), vmax, vsqrt, vdiv, rsqrt, rcp,
-//   keep_mask, and_not_less, keep, inv_den_general, den_general, and FASTWAKE_LANE_LOOP.
+//   V, Mask, kLanes (doubles per V), kRsqrt (true: division-free form with rsqrt),
+//   load, store, bcast, add, sub, mul, fmadd (a·b+c), fmsub (a·b−c), keep_fmsub (k ? a·b−c : 0),
+//   vmax, vsqrt, vdiv, rsqrt, keep_mask, and_not_less, keep, den_general, and FASTWAKE_LANE_LOOP.
 //
 // Law (core/vortex.hpp): u = Γ/(4π) (r1×r2)/D · r0·(r1/|r1| − r2/|r2|), zero on the segment's line.
 // The arithmetic follows segment_velocity step by step (same r1, r2, r0, same cross and dot
 // products, same zero mask), so the portable instance gives the reference's bits; the SIMD
 // instances fuse multiply-adds and, with kRsqrt, replace the square roots and the division by
-//   f = Γ/(4π) · (d1·rsqrt(|r1|²) − d2·rsqrt(|r2|²)) · (1/D),   d1 = r0·r1, d2 = r0·r2,
-// with 1/D = rsqrt(c2² + (rc|r0|)⁴) for Vatistas n = 2 and rcp(D) for the others.
+//   f = d1'·rsqrt(|r1|²·D²) − d2'·rsqrt(|r2|²·D²),   d1' = r0'·r1, d2' = r0'·r2,  r0' = Γ/(4π)·r0,
+// two refined reciprocal square roots per interaction instead of three (1/|r1|, 1/|r2|, 1/D), with
+// Γ/(4π) folded into r0 once per source and the zero mask folded into the last fused operation.
+// D² is c2² + (rc|r0|)⁴ for Vatistas n = 2, and the square of D for the other models. The products
+// |r|²·D² grow like |r|⁶|r0|⁴ far away (the reference's D² like |r|⁴|r0|⁴): finite for coordinates
+// up to ≈ 10³⁰ segment lengths.
 
 // Per-source quantities of one chunk of sources, computed once per chunk and block of targets.
 struct SourceChunk {
-  alignas(64) double r0x[kChunk];
+  alignas(64) double r0x[kChunk];   // b − a; with kRsqrt Γ/(4π)·(b − a)
   alignas(64) double r0y[kChunk];
   alignas(64) double r0z[kChunk];
   alignas(64) double core[kChunk];  // (rc|r0|)⁴ for Vatistas n = 2, (rc|r0|)^(2n) general n, else (rc|r0|)²
   alignas(64) double thr[kChunk];   // on-line threshold 1e-20·|r0|⁴ (c2 at or below it: zero); ∞ if r0 = 0
-  alignas(64) double g[kChunk];     // Γ/(4π)
+  alignas(64) double g[kChunk];     // Γ/(4π) (not read with kRsqrt)
 };
 
 template <CoreModel M, int N>
@@ -31,13 +35,15 @@ inline void prepare(const SegmentRange& s, long j0, int m, int n, SourceChunk& c
     const double r0x = bx[j] - ax[j], r0y = by[j] - ay[j], r0z = bz[j] - az[j];
     const double l2 = r0x * r0x + r0y * r0y + r0z * r0z;
     const double core2 = rc[j] * rc[j] * l2;
-    c.r0x[j] = r0x;
-    c.r0y[j] = r0y;
-    c.r0z[j] = r0z;
+    const double g = gm[j] * (0.25 / kPi);
+    const double scale = kRsqrt ? g : 1.0;
+    c.r0x[j] = scale * r0x;
+    c.r0y[j] = scale * r0y;
+    c.r0z[j] = scale * r0z;
     if constexpr (M == CoreModel::Vatistas && N == 2) c.core[j] = core2 * core2;
     else c.core[j] = core2;
     c.thr[j] = l2 > 0.0 ? 1e-20 * l2 * l2 : kInf;  // zero length: zero (r1×r1 need not be 0 with FMA)
-    c.g[j] = gm[j] * (0.25 / kPi);
+    c.g[j] = g;
   }
   if constexpr (M == CoreModel::Vatistas && N == 0)
     for (int j = 0; j < m; ++j) c.core[j] = std::pow(c.core[j], n);
@@ -66,14 +72,16 @@ FASTWAKE_INLINE void interact(V px, V py, V pz, V ax, V ay, V az, V bx, V by, V 
   if constexpr (M == CoreModel::CutOff) k = and_not_less(k, c2, core);
   V f;
   if constexpr (kRsqrt) {
-    const V t = fmsub(d1, rsqrt(s1), mul(d2, rsqrt(s2)));
-    V inv_den;
-    if constexpr (M == CoreModel::Vatistas && N == 2) inv_den = rsqrt(fmadd(c2, c2, core));
-    else if constexpr (M == CoreModel::Vatistas && N == 1) inv_den = rcp(add(c2, core));
-    else if constexpr (M == CoreModel::Vatistas) inv_den = inv_den_general(c2, core, n);
-    else if constexpr (M == CoreModel::Rankine) inv_den = rcp(vmax(c2, core));
-    else inv_den = rcp(c2);
-    f = mul(mul(g, t), inv_den);
+    V dsq;  // D²
+    if constexpr (M == CoreModel::Vatistas && N == 2) dsq = fmadd(c2, c2, core);
+    else {
+      V den = c2;
+      if constexpr (M == CoreModel::Vatistas && N == 1) den = add(c2, core);
+      else if constexpr (M == CoreModel::Vatistas) den = den_general(c2, core, n);
+      else if constexpr (M == CoreModel::Rankine) den = vmax(c2, core);
+      dsq = mul(den, den);
+    }
+    f = keep_fmsub(k, d1, rsqrt(mul(s1, dsq)), mul(d2, rsqrt(mul(s2, dsq))));
   } else {
     const V n1 = vsqrt(s1), n2 = vsqrt(s2);
     V den = c2;
@@ -82,9 +90,8 @@ FASTWAKE_INLINE void interact(V px, V py, V pz, V ax, V ay, V az, V bx, V by, V 
     else if constexpr (M == CoreModel::Vatistas) den = den_general(c2, core, n);
     else if constexpr (M == CoreModel::Rankine) den = vmax(c2, core);
     const V dot = fmsub(d1, n2, mul(d2, n1));
-    f = vdiv(mul(g, dot), mul(mul(n1, n2), den));
+    f = keep(k, vdiv(mul(g, dot), mul(mul(n1, n2), den)));
   }
-  f = keep(k, f);
   u = fmadd(f, cx, u);
   v = fmadd(f, cy, v);
   w = fmadd(f, cz, w);
