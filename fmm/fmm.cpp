@@ -327,12 +327,13 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
       const int leaf = leaves[static_cast<size_t>(li)];
       for_target_blocks(T, tcells[static_cast<size_t>(leaf)], su, sv, sw,
                         [&](const double* tx, const double* ty, const double* tz, double* u, double* v, double* w) {
+                          VelocityVisitor vis{S, expansion_, kernel_, curl_.data(), source_slot_.data(), tx, ty, tz,
+                                              scratch.data(), u, v, w};
                           for (int a = leaf; a >= 0; a = tcells[static_cast<size_t>(a)].parent)
                             for (int k = lists_.near_begin[static_cast<size_t>(a)];
                                  k < lists_.near_begin[static_cast<size_t>(a) + 1]; ++k) {
                               const OctreeCell& src = scells[static_cast<size_t>(lists_.near_source[static_cast<size_t>(k)])];
-                              p2p_block(kernel_, range(src), tx, ty, tz, u, v, w);
-                              near_pairs += static_cast<long>(src.size()) * kTargetBlock;
+                              vis.near_range(src.begin, src.end);
                             }
                           Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
                           for (int i = 0; i < kTargetBlock; ++i) {
@@ -343,13 +344,12 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
                           TargetSphere sphere{0.5 * (lo + hi), 0.0};
                           for (int i = 0; i < kTargetBlock; ++i)
                             sphere.radius = std::max(sphere.radius, (Vec3(tx[i], ty[i], tz[i]) - sphere.centre).norm());
-                          VelocityVisitor vis{S, expansion_, kernel_, curl_.data(), source_slot_.data(), tx, ty, tz,
-                                              scratch.data(), u, v, w};
                           vis.sphere = &sphere;
                           vis.log_theta = std::log(params_.theta);
                           for (int k = lists_.leaf_begin[static_cast<size_t>(leaf)];
                                k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
                             traverse(S, sphere, mac, stack, vis, lists_.leaf_source[static_cast<size_t>(k)]);
+                          vis.flush();
                           m2p_count += vis.far_evaluations;
                           far_terms += vis.far_terms;
                           near_pairs += vis.near_pairs;

@@ -38,6 +38,13 @@ namespace {
 constexpr int kChunk = 256;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A single range as a list of one, for block_sum.
+struct OneRange {
+  const SegmentRange& s;
+  int count;
+  const SegmentRange& operator[](int) const { return s; }
+};
+
 namespace portable {
 
 using V = double;
@@ -210,8 +217,11 @@ SimdIsa p2p_isa() {
   return isa;
 }
 
-void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
-               const double* tz, double* u, double* v, double* w) {
+namespace {
+
+template <class Ranges>
+void dispatch(SimdIsa isa, const SegmentKernel& kernel, const Ranges& s, const double* tx, const double* ty,
+              const double* tz, double* u, double* v, double* w) {
   if (!p2p_isa_available(isa))
     throw std::invalid_argument("p2p_block: this CPU has no " + std::string(to_string(isa)) + " instructions");
   switch (isa) {
@@ -223,9 +233,26 @@ void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& s, 
   }
 }
 
+}  // namespace
+
+void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
+               const double* tz, double* u, double* v, double* w) {
+  dispatch(isa, kernel, OneRange{s, 1}, tx, ty, tz, u, v, w);
+}
+
+void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRanges& s, const double* tx, const double* ty,
+               const double* tz, double* u, double* v, double* w) {
+  dispatch(isa, kernel, s, tx, ty, tz, u, v, w);
+}
+
 void p2p_block(const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w) {
-  p2p_block(p2p_isa(), kernel, s, tx, ty, tz, u, v, w);
+  dispatch(p2p_isa(), kernel, OneRange{s, 1}, tx, ty, tz, u, v, w);
+}
+
+void p2p_block(const SegmentKernel& kernel, const SegmentRanges& s, const double* tx, const double* ty,
+               const double* tz, double* u, double* v, double* w) {
+  dispatch(p2p_isa(), kernel, s, tx, ty, tz, u, v, w);
 }
 
 }  // namespace fastwake

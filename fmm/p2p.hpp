@@ -1,6 +1,6 @@
 #pragma once
 // The near-field (P2P) block kernel shared by every evaluator: a block of kTargetBlock targets
-// against a contiguous range of segments, SIMD over the block's targets, the law of SegmentKernel
+// against a contiguous range of segments (or a list of such ranges), SIMD over the block's targets, the law of SegmentKernel
 // (core/vortex.hpp, its scalar reference) for each pair. DirectEvaluator calls it with all segments, the treecode with
 // the segments of one leaf at a time: one kernel, one loop (STYLE.md).
 //
@@ -34,10 +34,29 @@ struct SegmentRange {
   }
 };
 
+/// Ranges [begin[i], end[i]) of one Segments, i < count, taken in list order: the near cells of
+/// one target block, gathered by the fast evaluators so that one P2P call keeps the block's
+/// targets and sums in registers across all of them (a tangled wake's near cells hold 4–15
+/// segments each, so per-call costs mattered).
+struct SegmentRanges {
+  const Segments* segments;
+  const int* begin;
+  const int* end;
+  int count;
+
+  SegmentRange operator[](int i) const {
+    return SegmentRange::of(*segments, static_cast<size_t>(begin[i]), static_cast<size_t>(end[i]));
+  }
+};
+
 /// Adds to u, v, w[0..kTargetBlock) the velocity induced at the block's targets (tx, ty, tz, each
 /// kTargetBlock long) by the segments of `src`, in range order, with the widest instruction set of
 /// this CPU (p2p_isa()). No allocation; per-source quantities live in a 12 KiB stack buffer.
 void p2p_block(const SegmentKernel& kernel, const SegmentRange& src, const double* tx, const double* ty,
+               const double* tz, double* u, double* v, double* w);
+/// The same for the segments of every range of `src`, range after range: the same sums as one
+/// p2p_block call per range in that order, bit for bit.
+void p2p_block(const SegmentKernel& kernel, const SegmentRanges& src, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w);
 
 /// Instruction sets of the P2P kernel.
@@ -54,6 +73,8 @@ bool p2p_isa_available(SimdIsa isa);
 /// p2p_block with a given instruction set, for tests and benchmarks; throws std::invalid_argument
 /// if it is not available.
 void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& src, const double* tx,
+               const double* ty, const double* tz, double* u, double* v, double* w);
+void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRanges& src, const double* tx,
                const double* ty, const double* tz, double* u, double* v, double* w);
 
 }  // namespace fastwake

@@ -97,8 +97,9 @@ FASTWAKE_INLINE void interact(V px, V py, V pz, V ax, V ay, V az, V bx, V by, V 
   w = fmadd(f, cz, w);
 }
 
-template <CoreModel M, int N>
-void block_sum(const SegmentRange& s, const double* tx, const double* ty, const double* tz, int n, double* u,
+// Ranges: `count` and operator[](int) giving a SegmentRange (SegmentRanges, or OneRange in p2p.cpp).
+template <CoreModel M, int N, class Ranges>
+void block_sum(const Ranges& ranges, const double* tx, const double* ty, const double* tz, int n, double* u,
                double* v, double* w) {
   constexpr int kVecs = kTargetBlock / kLanes;
   V px[kVecs], py[kVecs], pz[kVecs], uu[kVecs], vv[kVecs], ww[kVecs];
@@ -111,21 +112,24 @@ void block_sum(const SegmentRange& s, const double* tx, const double* ty, const 
     ww[h] = load(w + h * kLanes);
   }
   SourceChunk c;
-  for (long j0 = 0; j0 < s.count; j0 += kChunk) {
-    const int m = static_cast<int>(s.count - j0 < kChunk ? s.count - j0 : kChunk);
-    prepare<M, N>(s, j0, m, n, c);
-    const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
-                 *bz = s.bz + j0;
+  for (int r = 0; r < ranges.count; ++r) {
+    const SegmentRange s = ranges[r];
+    for (long j0 = 0; j0 < s.count; j0 += kChunk) {
+      const int m = static_cast<int>(s.count - j0 < kChunk ? s.count - j0 : kChunk);
+      prepare<M, N>(s, j0, m, n, c);
+      const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
+                   *bz = s.bz + j0;
 #pragma GCC unroll 2
-    for (int j = 0; j < m; ++j) {
-      const V sax = bcast(ax[j]), say = bcast(ay[j]), saz = bcast(az[j]);
-      const V sbx = bcast(bx[j]), sby = bcast(by[j]), sbz = bcast(bz[j]);
-      const V r0x = bcast(c.r0x[j]), r0y = bcast(c.r0y[j]), r0z = bcast(c.r0z[j]);
-      const V core = bcast(c.core[j]), thr = bcast(c.thr[j]), g = bcast(c.g[j]);
-      FASTWAKE_LANE_LOOP
-      for (int h = 0; h < kVecs; ++h)
-        interact<M, N>(px[h], py[h], pz[h], sax, say, saz, sbx, sby, sbz, r0x, r0y, r0z, core, thr, g, n, uu[h],
-                       vv[h], ww[h]);
+      for (int j = 0; j < m; ++j) {
+        const V sax = bcast(ax[j]), say = bcast(ay[j]), saz = bcast(az[j]);
+        const V sbx = bcast(bx[j]), sby = bcast(by[j]), sbz = bcast(bz[j]);
+        const V r0x = bcast(c.r0x[j]), r0y = bcast(c.r0y[j]), r0z = bcast(c.r0z[j]);
+        const V core = bcast(c.core[j]), thr = bcast(c.thr[j]), g = bcast(c.g[j]);
+        FASTWAKE_LANE_LOOP
+        for (int h = 0; h < kVecs; ++h)
+          interact<M, N>(px[h], py[h], pz[h], sax, say, saz, sbx, sby, sbz, r0x, r0y, r0z, core, thr, g, n, uu[h],
+                         vv[h], ww[h]);
+      }
     }
   }
   for (int h = 0; h < kVecs; ++h) {
@@ -136,8 +140,9 @@ void block_sum(const SegmentRange& s, const double* tx, const double* ty, const 
 }
 
 // The kernel's core model picks the instance.
-void run(const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
-                const double* tz, double* u, double* v, double* w) {
+template <class Ranges>
+void run(const SegmentKernel& kernel, const Ranges& s, const double* tx, const double* ty, const double* tz, double* u,
+         double* v, double* w) {
   const int n = kernel.vatistas_n;
   switch (kernel.model) {
     case CoreModel::Singular: block_sum<CoreModel::Singular, 0>(s, tx, ty, tz, n, u, v, w); return;

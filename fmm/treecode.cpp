@@ -178,6 +178,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
       }
       vis.sphere = &blocks.spheres[static_cast<size_t>(b)];
       traverse(tree, *vis.sphere, mac, stack, vis);
+      vis.flush();
       for (int t = 0; t < kTargetBlock && b * kTargetBlock + t < m; ++t) {
         const int i = blocks.target(b, t);
         out(0, i) = u[t];

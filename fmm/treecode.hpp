@@ -124,7 +124,9 @@ void traverse(const Octree& tree, const TargetSphere& s, const Acceptance& mac, 
 }
 
 /// The physics visitor of traverse(): far cells through their curl-form multipole (curl + slot[cell]
-/// · curl_size), near cells through the shared P2P kernel, for one block of targets.
+/// · curl_size), near cells through the shared P2P kernel, for one block of targets. Near cells are
+/// gathered (in visit order, up to kNearBatch at a time) and summed by one P2P call each batch, so
+/// the block's targets and sums stay in registers across cells; flush() after the last walk.
 /// With `sphere` set, a far cell's expansion is truncated to the order its separation needs: the
 /// error of order p' at ratio ρ = r_cell / d (d from the cell centre to the nearest point of the
 /// sphere) goes as ρ^(p'+1), so p' = ⌈((p + 1)·ln θ + ln m) / ln ρ⌉ − 1 keeps every cell within
@@ -132,6 +134,7 @@ void traverse(const Octree& tree, const TargetSphere& s, const Acceptance& mac, 
 /// m = 1 triples the relative L2 error on coaxial rings, since many cells add up).
 struct VelocityVisitor {
   static constexpr double kLogMargin = -2.302585092994046;  // ln(1/10)
+  static constexpr int kNearBatch = 64;
 
   const Octree& tree;
   const SegmentExpansion& expansion;
@@ -145,6 +148,8 @@ struct VelocityVisitor {
   long far_terms = 0;  ///< Σ term_count(p' + 1) over the far evaluations (their cost)
   const TargetSphere* sphere = nullptr;
   double log_theta = 0;  ///< ln θ of the acceptance criterion (with sphere)
+  int near_count = 0;    ///< gathered near ranges not yet summed
+  int near_begin[kNearBatch] = {}, near_end[kNearBatch] = {};
 
   void far(int ci) {
     const OctreeCell& c = tree.cell(ci);
@@ -162,9 +167,21 @@ struct VelocityVisitor {
   }
   void near(int ci) {
     const OctreeCell& c = tree.cell(ci);
-    p2p_block(kernel, SegmentRange::of(tree.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end)),
-              tx, ty, tz, u, v, w);
-    near_pairs += static_cast<long>(c.size()) * kTargetBlock;
+    near_range(c.begin, c.end);
+  }
+  /// Segments [begin, end) of the tree's order, summed directly (at the next flush).
+  void near_range(int begin, int end) {
+    if (near_count == kNearBatch) flush();
+    near_begin[near_count] = begin;
+    near_end[near_count] = end;
+    ++near_count;
+    near_pairs += static_cast<long>(end - begin) * kTargetBlock;
+  }
+  /// Sums the gathered near ranges into u, v, w.
+  void flush() {
+    if (near_count == 0) return;
+    p2p_block(kernel, SegmentRanges{&tree.segments(), near_begin, near_end, near_count}, tx, ty, tz, u, v, w);
+    near_count = 0;
   }
 };
 

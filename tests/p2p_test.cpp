@@ -265,6 +265,53 @@ TEST(P2pBlock, LongRangesAccumulateInSourceOrder) {
   }
 }
 
+// A list of ranges (the fast evaluators' gathered near cells) sums exactly as one call per range in
+// list order: out of order, overlapping, empty, one segment, and longer than a chunk of 256.
+TEST(P2pBlock, RangeListsSumLikeOneCallPerRange) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> U(0.0, 1.0), R(0.0, 0.05);
+  Segments s;
+  s.resize(700);
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Vec3 a(U(rng), U(rng), U(rng));
+    s.set(j, a, a + 0.2 * random_unit(rng), U(rng) - 0.5, R(rng));
+  }
+  const std::vector<int> begin = {40, 0, 13, 13, 300, 5, 699, 2};
+  const std::vector<int> end = {52, 7, 13, 14, 620, 45, 700, 3};
+  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+  for (int t = 0; t < kTargetBlock; ++t) {
+    tx[t] = U(rng);
+    ty[t] = U(rng);
+    tz[t] = U(rng);
+  }
+  tx[5] = s.bx[41];  // on an end point of a listed segment
+  ty[5] = s.by[41];
+  tz[5] = s.bz[41];
+  for (SimdIsa isa : available_isas()) {
+    for (const SegmentKernel& k : all_kernels()) {
+      alignas(64) double u[kTargetBlock], v[kTargetBlock], w[kTargetBlock];
+      alignas(64) double ru[kTargetBlock], rv[kTargetBlock], rw[kTargetBlock];
+      for (int t = 0; t < kTargetBlock; ++t) {
+        u[t] = ru[t] = 0.1 * t;
+        v[t] = rv[t] = -0.2;
+        w[t] = rw[t] = 0.3;
+      }
+      p2p_block(isa, k, SegmentRanges{&s, begin.data(), end.data(), static_cast<int>(begin.size())}, tx, ty, tz, u, v,
+                w);
+      for (size_t r = 0; r < begin.size(); ++r)
+        p2p_block(isa, k, SegmentRange::of(s, static_cast<size_t>(begin[r]), static_cast<size_t>(end[r])), tx, ty, tz, ru,
+                  rv, rw);
+      for (int t = 0; t < kTargetBlock; ++t) {
+        EXPECT_EQ(u[t], ru[t]) << label(isa, k) << " target " << t;
+        EXPECT_EQ(v[t], rv[t]) << label(isa, k) << " target " << t;
+        EXPECT_EQ(w[t], rw[t]) << label(isa, k) << " target " << t;
+      }
+      // The list added something (so the comparison is not between two untouched blocks).
+      EXPECT_NE(u[0], 0.0) << label(isa, k);
+    }
+  }
+}
+
 // Lanes are independent: a target gives the same bits in any lane of its block, and an empty range
 // leaves the block untouched.
 TEST(P2pBlock, LanesAreIndependentAndEmptyRangesAddNothing) {
