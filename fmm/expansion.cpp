@@ -50,8 +50,7 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
   const int nd = derivative_terms();
   kx_.resize(static_cast<size_t>(nd));
   ky_ = kz_ = kx_;
-  for (auto& d : down1_) d.assign(static_cast<size_t>(nd), nd);
-  for (auto& d : down2_) d.assign(static_cast<size_t>(nd), nd);
+  down_.assign(6 * static_cast<size_t>(nd), nd * kTargetBlock);
   ca_.assign(static_cast<size_t>(nd), 0.0);
   cb_ = ca_;
   for (int n = 0; n <= p_ + 1; ++n)
@@ -67,11 +66,11 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
           int km[3] = {x, y, z};
           if (k[d] >= 1) {
             km[d] -= 1;
-            down1_[d][i] = term_index(km[0], km[1], km[2]);
+            down_[6 * i + static_cast<size_t>(d)] = term_index(km[0], km[1], km[2]) * kTargetBlock;
           }
           if (k[d] >= 2) {
             km[d] -= 1;
-            down2_[d][i] = term_index(km[0], km[1], km[2]);
+            down_[6 * i + 3 + static_cast<size_t>(d)] = term_index(km[0], km[1], km[2]) * kTargetBlock;
           }
         }
         if (n > 0) {
@@ -250,18 +249,23 @@ namespace {
 
 // The Taylor coefficients b_m(r), |m| < nd, for one r per lane (rows of kTargetBlock in b, plus the
 // zero sentinel row nd), SIMD over the lanes: the recurrence of the file comment.
-// `sentinel` is the row the down tables point to for absent indices (derivative_terms()); nd may
+// `sentinel` is the row the down offsets point to for absent indices (derivative_terms()); nd may
 // be smaller (a truncated expansion: the graded order keeps lower degrees first).
 // kSum (the M2P): also u += Σ_m b_m Q_m per lane, each b_m added while it is still in registers
 // (measured 4–6 % faster than a second pass over b).
 template <bool kSum>
-FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* const* down1, const int* const* down2,
-                                  const double* ca_, const double* cb_, const double* rx, const double* ry,
-                                  const double* rz, double* b, const double* Q = nullptr, double* u = nullptr,
-                                  double* v = nullptr, double* w = nullptr) {
+// The lanes' r and 1/r² are copied to locals, which the stores to b cannot alias, so they stay in
+// registers through the recurrence; the offsets come pre-scaled, six per term from one table.
+FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const double* ca_, const double* cb_,
+                                  const double* rx_, const double* ry_, const double* rz_, double* b,
+                                  const double* Q = nullptr, double* u = nullptr, double* v = nullptr,
+                                  double* w = nullptr) {
   constexpr int L = kTargetBlock;
-  alignas(64) double inv_r2[L], uu[L] = {}, vv[L] = {}, ww[L] = {};
+  alignas(64) double rx[L], ry[L], rz[L], inv_r2[L], uu[L] = {}, vv[L] = {}, ww[L] = {};
   for (int t = 0; t < L; ++t) {
+    rx[t] = rx_[t];
+    ry[t] = ry_[t];
+    rz[t] = rz_[t];
     inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
     b[t] = std::sqrt(inv_r2[t]);
     b[sentinel * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
@@ -272,12 +276,13 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* const* down1,
     }
   }
   for (int m = 1; m < nd; ++m) {
-    const double* b1x = b + down1[0][m] * L;
-    const double* b1y = b + down1[1][m] * L;
-    const double* b1z = b + down1[2][m] * L;
-    const double* b2x = b + down2[0][m] * L;
-    const double* b2y = b + down2[1][m] * L;
-    const double* b2z = b + down2[2][m] * L;
+    const int* o = down + 6 * m;
+    const double* b1x = b + o[0];
+    const double* b1y = b + o[1];
+    const double* b1z = b + o[2];
+    const double* b2x = b + o[3];
+    const double* b2y = b + o[4];
+    const double* b2z = b + o[5];
     double* bm = b + m * L;
     const double ca = ca_[m], cb = cb_[m];
     const double qx = kSum ? Q[3 * m + 0] : 0, qy = kSum ? Q[3 * m + 1] : 0, qz = kSum ? Q[3 * m + 2] : 0;
@@ -377,8 +382,6 @@ FASTWAKE_CLONES void l2p_lanes(int nl, int p, const int* kx, const int* ky, cons
 
 void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx, const double* ty,
                                 const double* tz, double* b, double* u, double* v, double* w, int order) const {
-  const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
-  const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
   alignas(64) double rx[kTargetBlock], ry[kTargetBlock], rz[kTargetBlock];
   for (int t = 0; t < kTargetBlock; ++t) {
     rx[t] = tx[t] - c.x();
@@ -386,7 +389,7 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
     rz[t] = tz[t] - c.z();
   }
   const int nd = term_count(std::clamp(order, 0, p_) + 1);
-  taylor_lanes<true>(nd, derivative_terms(), d1, d2, ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
+  taylor_lanes<true>(nd, derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
 }
 
 void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,
@@ -402,9 +405,7 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
     ry[t] = r.y();
     rz[t] = r.z();
   }
-  const int* d1[3] = {down1_[0].data(), down1_[1].data(), down1_[2].data()};
-  const int* d2[3] = {down2_[0].data(), down2_[1].data(), down2_[2].data()};
-  taylor_lanes<false>(nd, nd, d1, d2, ca_.data(), cb_.data(), rx, ry, rz, D);
+  taylor_lanes<false>(nd, nd, down_.data(), ca_.data(), cb_.data(), rx, ry, rz, D);
   for (int m = 0; m < nd; ++m) {
     const double f = index_factorial_[static_cast<size_t>(m)], inv = inv_index_factorial_[static_cast<size_t>(m)];
     for (int t = 0; t < L; ++t) D[m * L + t] *= f;  // D_n = n! b_n

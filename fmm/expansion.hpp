@@ -115,7 +115,9 @@ class SegmentExpansion {
   std::vector<double> gl_nodes_, gl_weights_;
   // Per multi-index of the derivative set (|k| ≤ p + 1):
   std::vector<int> kx_, ky_, kz_;
-  std::vector<int> down1_[3], down2_[3];  // index of k − e_i, k − 2e_i (sentinel: derivative_terms())
+  // Six row offsets (in doubles: term index × kTargetBlock) per multi-index, of k − e_x, k − e_y,
+  // k − e_z, k − 2e_x, k − 2e_y, k − 2e_z (absent: the zero sentinel row, derivative_terms()).
+  std::vector<int> down_;
   std::vector<double> ca_, cb_;           // recurrence weights −(2n−1)/n, −(n−1)/n
   std::vector<double> factorial_;         // 0! … (p + 1)!
   std::vector<double> index_factorial_, inv_index_factorial_;  // k! = kx! ky! kz! per multi-index, 1/k!
