@@ -83,14 +83,16 @@ struct FmmStats {
 };
 
 /// Costs of the FMM's operations relative to one exact (segment, target lane) interaction of the
-/// P2P kernel, measured with bench/operator_benchmark on 1 thread (AVX-512; P2P/48 = 2.1 ns per
-/// interaction in the same run) and the phase timings of bench/evaluator_sweep:
-///   M2P per term of term_count(p' + 1) and target lane: 0.58 (M2P/4…12: 0.54–0.60);
-///   M2L per (j, m) pair of m2l_pair_count(p): 0.33 (M2L/8, M2L/12 per source cell);
+/// P2P kernel, measured with bench/operator_benchmark on 1 thread (AVX-512; P2P/48 = 2.33 ns per
+/// interaction in the same run, 14 Dec 2026, after the two-rsqrt P2P and the leaner M2P
+/// recurrence; before them M2P was 0.58 and M2L 0.33) and the phase timings of
+/// bench/evaluator_sweep:
+///   M2P per term of term_count(p' + 1) and target lane: 0.37 (M2P/4…14: 0.33–0.41);
+///   M2L per (j, m) pair of m2l_pair_count(p): 0.28 (M2L/10, M2L/14 per source cell: 0.285, 0.277);
 ///   P2M per segment and moment term: 2.6 (2.6 µs per segment at p = 12, term_count 455);
 ///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
 struct FmmCosts {
-  static constexpr double m2p_term = 0.58, m2l_pair = 0.33, p2m_term = 2.6, shift_term = 40;
+  static constexpr double m2p_term = 0.37, m2l_pair = 0.28, p2m_term = 2.6, shift_term = 40;
 };
 
 /// The work of one evaluation in units of one exact (segment, target lane) interaction, from its

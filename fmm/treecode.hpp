@@ -49,11 +49,14 @@ struct TreecodeOptions {
 };
 
 /// Smallest multipole cell of both fast evaluators, as a fraction of term_count(p + 1) (the default
-/// `min_far_size`). An M2P costs up to 0.58·term_count(p' + 1) exact interactions per target lane
+/// `min_far_size`). An M2P costs up to 0.37·term_count(p' + 1) exact interactions per target lane
 /// (FmmCosts in fmm/fmm.hpp), less where the order is truncated, so the factor was scanned with the
 /// work count (bench/README.md): 0.35 counts 8–14 % less work than the earlier 0.17 on the rotor
 /// wake at 2e4…3e5 segments and tolerances 1e-3…1e-6 (treecode and FMM), 1.5–3 % less on random
-/// clouds, 10 % less on the free wake (FMM), and 1–2 % more on coaxial rings.
+/// clouds, 10 % less on the free wake (FMM), and 1–2 % more on coaxial rings (with the M2P weight
+/// 0.58 of the time). Re-scanned with 0.37 (FMM): 0.35 stays within 0.3 % of the best of
+/// 0.2–0.35 on the rotor wake (2e4, 1e5; 1e-3, 1e-6) and is the best on the 25-revolution free
+/// wake; a 1e5 random cloud would take 0.2 (4 % less).
 inline constexpr double kMinFarFactor = 0.35;
 
 /// The resolved settings (options with the tolerance-driven defaults filled in).
