@@ -253,9 +253,9 @@ namespace {
 // be smaller (a truncated expansion: the graded order keeps lower degrees first).
 // kSum (the M2P): also u += Σ_m b_m Q_m per lane, each b_m added while it is still in registers
 // (measured 4–6 % faster than a second pass over b).
-template <bool kSum>
 // The lanes' r and 1/r² are copied to locals, which the stores to b cannot alias, so they stay in
 // registers through the recurrence; the offsets come pre-scaled, six per term from one table.
+template <bool kSum>
 FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const double* ca_, const double* cb_,
                                   const double* rx_, const double* ry_, const double* rz_, double* b,
                                   const double* Q = nullptr, double* u = nullptr, double* v = nullptr,
