@@ -30,8 +30,7 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   // better at 1e-6 but worse at 1e-4.
   p.target_leaf_size = 128;
   p.segment_split = o.segment_split;
-  p.min_far_size =  // kMinFarFactor (fmm/treecode.hpp): the cost balance of M2P against P2P
-      o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(kMinFarFactor * term_count(p.order + 1));
+  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : default_min_far_size(p.order);  // the cost balance
   return p;
 }
 

@@ -40,9 +40,7 @@ TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
   p.segment_split = o.segment_split;
-  // An M2P costs up to 0.37·term_count(p' + 1) exact interactions per target (FmmCosts), less where
-  // the order is truncated: below this many segments the cell is cheaper summed exactly.
-  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : static_cast<int>(kMinFarFactor * term_count(p.order + 1));
+  p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : default_min_far_size(p.order);  // the cost balance
   return p;
 }
 

@@ -58,6 +58,8 @@ struct TreecodeOptions {
 /// 0.2–0.35 on the rotor wake (2e4, 1e5; 1e-3, 1e-6) and is the best on the 25-revolution free
 /// wake; a 1e5 random cloud would take 0.2 (4 % less).
 inline constexpr double kMinFarFactor = 0.35;
+/// The default `min_far_size` at expansion order p: kMinFarFactor · term_count(p + 1).
+inline int default_min_far_size(int order) { return static_cast<int>(kMinFarFactor * term_count(order + 1)); }
 
 /// The resolved settings (options with the tolerance-driven defaults filled in).
 struct TreecodeParameters {
