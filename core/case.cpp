@@ -723,6 +723,7 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     c.freestream_given = t->get("velocity") != nullptr;
     freestream_line = t->get("velocity") ? line_of(*t->get("velocity")) : line_of(*t);
     c.density = r.number("density", 1.0, positive, "a positive density");
+    c.kinematic_viscosity = r.optional_number("kinematic_viscosity", positive, "a positive kinematic viscosity (length²/time)");
     r.finish();
   }
 
@@ -773,6 +774,9 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     c.kernel.vatistas_n = static_cast<int>(r.integer("vatistas_n", 2, 1, 16));
     c.core_radius = r.number("core_radius", 0.0, non_negative, "a non-negative length");
     c.wake_core_radius = r.optional_number("wake_core_radius", non_negative, "a non-negative length");
+    c.core_growth = r.choice("core_growth", "none", {"none", "diffusion"});
+    c.core_growth_factor = r.number("core_growth_factor", 1.0, [](double v) { return v >= 1 && v <= 1e6; },
+                                    "an eddy-viscosity factor in [1, 1e6]");
     c.convection = r.choice("convection", "predictor-corrector", {"euler", "predictor-corrector", "adams-bashforth2"});
     r.finish();
   }
@@ -855,6 +859,10 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       throw InputError(ctx.file + (freestream_line > 0 ? ":" + std::to_string(freestream_line) : std::string()) +
                        ": key 'freestream.velocity': a steady case needs a non-zero free stream");
   } else {
+    if (c.core_growth == "diffusion" && !c.kinematic_viscosity)
+      throw InputError(where("freestream") +
+                       ": key 'freestream.kinematic_viscosity': missing; solver.core_growth = \"diffusion\" needs the "
+                       "fluid's kinematic viscosity (air at 15 °C: 1.46e-5 m²/s)");
     if (!c.dt && !c.has_rotor())
       throw InputError(where("simulation") + ": key 'simulation.dt': missing required key for an unsteady case without rotors");
     if (c.revolutions && !c.has_rotor())

@@ -61,6 +61,7 @@ struct CaseSpec {
   Vec3 freestream = Vec3(1, 0, 0);       ///< freestream.velocity (default [1,0,0]; [0,0,0] with rotors)
   bool freestream_given = false;
   double density = 1.0;                  ///< freestream.density
+  std::optional<double> kinematic_viscosity;  ///< freestream.kinematic_viscosity (needed by core growth)
 
   std::optional<double> ref_velocity;    ///< default |freestream.velocity|
   std::optional<double> ref_area;        ///< default: total area of the lifting surfaces
@@ -86,6 +87,8 @@ struct CaseSpec {
   SegmentKernel kernel;                  ///< solver.core_model, solver.vatistas_n
   double core_radius = 0.0;              ///< solver.core_radius (length)
   std::optional<double> wake_core_radius;  ///< solver.wake_core_radius (default core_radius)
+  std::string core_growth = "none";      ///< solver.core_growth: "none" or "diffusion" (wake cores, unsteady)
+  double core_growth_factor = 1.0;       ///< solver.core_growth_factor: eddy-viscosity factor δ
   std::string convection = "predictor-corrector";  ///< solver.convection
 
   std::optional<double> wake_length;     ///< wake.length (steady prescribed wake)

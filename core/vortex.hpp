@@ -117,6 +117,19 @@ inline void SegmentKernel::accumulate(double px, double py, double pz, double ax
 
 namespace fastwake {
 
+/// Lamb–Oseen vortex: v(r) = Γ/(2πr)·(1 − exp(−r²/(4νt))) has its peak swirl at r = sqrt(4αν t), with
+/// α the positive root of e^α = 1 + 2α.
+inline constexpr double kLambOseenAlpha = 1.2564312086261697;
+
+/// Core radius of a vortex filament that started with radius rc0 and diffused for time t (Squire's
+/// model, as in Bhagwat & Leishman, J. AHS 47(3), 2002): rc² = rc0² + 4·α·δ·ν·t, where ν is the
+/// kinematic viscosity and δ ≥ 1 the eddy-viscosity factor (δ = 1: laminar diffusion; tip vortices of
+/// rotors: δ ≈ 1 + a1·Γ/ν, a1 ≈ 6.5e-5). `growth` = 4·α·δ·ν is the rate of change of rc² (length²/time).
+inline double diffused_core_radius(double rc0, double growth, double t) {
+  return std::sqrt(rc0 * rc0 + growth * t);
+}
+inline double core_growth_rate(double nu, double delta) { return 4.0 * kLambOseenAlpha * delta * nu; }
+
 /// Straight segments in structure-of-arrays layout, the evaluators' input: end points a and b,
 /// net circulation gamma (one entry per physical segment) and core radius rc.
 struct Segments {

@@ -61,20 +61,20 @@ VortexSystem build_vortex_system(const std::vector<Lattice>& lattices, const std
       }
       if (w.dropped_column >= 0 && e.a % w.width == w.dropped_column && e.b % w.width == w.dropped_column)
         continue;  // no root vortex: the trailing filaments of this column are left out
-      sys.segments.push_back({e.a + no, e.b + no, e.plus + ro, e.minus >= 0 ? e.minus + ro : -1, nl + s});
+      const double age = 0.5 * static_cast<double>(e.a / w.width + e.b / w.width);
+      sys.segments.push_back({e.a + no, e.b + no, e.plus + ro, e.minus >= 0 ? e.minus + ro : -1, nl + s, age});
       ++sys.num_wake_segments;
     }
   }
   return sys;
 }
 
-void VortexSystem::fill_segments(const Eigen::VectorXd& G, double rc_bound, double rc_wake,
-                                 Segments& out) const {
+void VortexSystem::fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const {
   out.resize(segments.size());
   for (size_t i = 0; i < segments.size(); ++i) {
     const Segment& s = segments[i];
     const double g = (s.plus >= 0 ? G(s.plus) : 0.0) - (s.minus >= 0 ? G(s.minus) : 0.0);
-    out.set(i, nodes.col(s.a), nodes.col(s.b), g, is_bound(s.plus) ? rc_bound : rc_wake);
+    out.set(i, nodes.col(s.a), nodes.col(s.b), g, is_bound(s.plus) ? cores.bound : cores.wake_at(s.age));
   }
 }
 

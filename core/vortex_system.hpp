@@ -13,11 +13,26 @@
 
 namespace fastwake {
 
+/// Core radius of every segment: `bound` on bound segments; on wake segments `wake`, grown by viscous
+/// diffusion with the segment's age when `growth` > 0 (diffused_core_radius(), core/vortex.hpp).
+struct CoreRadii {
+  double bound = 0;
+  double wake = 0;
+  double growth = 0;  ///< d(rc²)/dt of wake segments, 4·α·δ·ν (length²/time); 0: constant cores
+  double dt = 0;      ///< time per wake row (the time step)
+
+  /// Core radius of a wake segment `age` steps old.
+  double wake_at(double age) const { return growth > 0 ? diffused_core_radius(wake, growth, age * dt) : wake; }
+};
+
 struct VortexSystem {
   struct Segment {
     int a = -1, b = -1;         ///< global node indices, a→b in the loop direction of `plus`
     int plus = -1, minus = -1;  ///< global ring indices; minus = −1 on a free edge
     int sheet = -1;             ///< index of the lattice (or num_lattices + wake index) it belongs to
+    /// Wake segments: steps since its midpoint left the trailing edge (row r of its strip has age r;
+    /// a trailing filament piece from row r to r + 1 has r + 1/2). Bound segments: 0.
+    double age = 0;
   };
   Points nodes;
   std::vector<Segment> segments;
@@ -31,9 +46,9 @@ struct VortexSystem {
 
   bool is_bound(int ring) const { return ring >= 0 && ring < num_bound_rings; }
 
-  /// SoA segments with net circulations G[plus] − G[minus] (G: one entry per global ring),
-  /// core radius rc_bound on bound segments and rc_wake on wake segments.
-  void fill_segments(const Eigen::VectorXd& G, double rc_bound, double rc_wake, Segments& out) const;
+  /// SoA segments with net circulations G[plus] − G[minus] (G: one entry per global ring) and the
+  /// core radii of `cores`.
+  void fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const;
 };
 
 /// wakes[s] belongs to lattices[s]; a wake of width 0 means the surface sheds none.

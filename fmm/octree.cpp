@@ -5,6 +5,10 @@
 #include <numeric>
 #include <stdexcept>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace fastwake {
 namespace {
 
@@ -36,14 +40,36 @@ void bounding_cube(const Points& p, Vec3& lo, double& side) {
   side *= 1.0 + 1e-12;  // keep the largest coordinate strictly inside
 }
 
-std::vector<int> sort_by_key(const std::vector<uint64_t>& keys) {
-  std::vector<int> order(keys.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int i, int j) {
-    const auto ki = keys[static_cast<size_t>(i)], kj = keys[static_cast<size_t>(j)];
-    return ki != kj ? ki < kj : i < j;
-  });
-  return order;
+struct Keyed {
+  uint64_t key;
+  int index;
+  bool operator<(const Keyed& o) const { return key != o.key ? key < o.key : index < o.index; }
+};
+
+// (key, index) pairs in increasing order. The order is total, so the result does not depend on the
+// thread count: chunks are sorted in parallel, then merged pairwise (keys and indices side by side,
+// so the sort reads no other array).
+std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
+  const size_t n = keys.size();
+  std::vector<Keyed> a(n);
+  for (size_t i = 0; i < n; ++i) a[i] = {keys[i], static_cast<int>(i)};
+  int parts = 1;
+#ifdef _OPENMP
+  if (n >= (size_t{1} << 15)) parts = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(n >> 14)));
+#endif
+  std::vector<size_t> bound(static_cast<size_t>(parts) + 1);
+  for (int k = 0; k <= parts; ++k) bound[static_cast<size_t>(k)] = n * static_cast<size_t>(k) / static_cast<size_t>(parts);
+  auto at = [&](int k) { return a.begin() + static_cast<std::ptrdiff_t>(bound[static_cast<size_t>(std::min(k, parts))]); };
+#pragma omp parallel for schedule(static) if (parts > 1)
+  for (int k = 0; k < parts; ++k) std::sort(at(k), at(k + 1));
+  std::vector<Keyed> merged(parts > 1 ? n : 0);
+  for (int width = 1; width < parts; width *= 2) {
+    auto out = [&](int k) { return merged.begin() + (at(k) - a.begin()); };
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < parts; k += 2 * width) std::merge(at(k), at(k + width), at(k + width), at(k + 2 * width), out(k));
+    a.swap(merged);
+  }
+  return a;
 }
 
 Segments point_segments(const Points& p) {
@@ -74,7 +100,10 @@ std::vector<int> morton_order(const Points& points) {
   bounding_cube(points, lo, side);
   std::vector<uint64_t> keys(static_cast<size_t>(points.cols()));
   for (Eigen::Index i = 0; i < points.cols(); ++i) keys[static_cast<size_t>(i)] = morton_key(points.col(i), lo, side);
-  return sort_by_key(keys);
+  const std::vector<Keyed> sorted = sort_by_key(keys);
+  std::vector<int> order(sorted.size());
+  for (size_t i = 0; i < sorted.size(); ++i) order[i] = sorted[i].index;
+  return order;
 }
 
 Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
@@ -93,17 +122,21 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
   double side;
   bounding_cube(mid, lo, side);
   std::vector<uint64_t> keys(n);
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) keys[i] = morton_key(mid.col(static_cast<Eigen::Index>(i)), lo, side);
-  order_ = sort_by_key(keys);
+  const std::vector<Keyed> sorted = sort_by_key(keys);
 
+  order_.resize(n);
   sorted_.resize(n);
   std::vector<uint64_t> sorted_keys(n);
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    const auto j = static_cast<size_t>(order_[i]);
+    const auto j = static_cast<size_t>(sorted[i].index);
+    order_[i] = sorted[i].index;
+    sorted_keys[i] = sorted[i].key;
     sorted_.ax[i] = s.ax[j]; sorted_.ay[i] = s.ay[j]; sorted_.az[i] = s.az[j];
     sorted_.bx[i] = s.bx[j]; sorted_.by[i] = s.by[j]; sorted_.bz[i] = s.bz[j];
     sorted_.gamma[i] = s.gamma[j]; sorted_.rc[i] = s.rc[j];
-    sorted_keys[i] = keys[j];
   }
 
   // Breadth-first: cells are processed in index order, each appending its children as one block,

@@ -191,6 +191,10 @@ std::string describe_case(const CaseSpec& c) {
   os << "  lattice " << to_string(c.lattice) << ", evaluator " << c.evaluator << ", linear " << c.linear
      << ", core " << to_string(c.kernel.model) << " (n = " << c.kernel.vatistas_n << ", rc = " << c.core_radius
      << ", wake rc = " << c.wake_core_radius.value_or(c.core_radius) << ")\n";
+  if (unsteady && c.core_growth == "diffusion")
+    os << "  wake cores grow by diffusion: rc² = rc_wake² + 4·α·δ·ν·age with ν = " << *c.kinematic_viscosity
+       << ", δ = " << c.core_growth_factor << " (d(rc²)/dt = " << core_growth_rate(*c.kinematic_viscosity, c.core_growth_factor)
+       << ")\n";
   if (unsteady) {
     const TimeSettings t = resolve_time(c);
     os << "  " << t.steps << " steps of dt = " << t.dt;
@@ -662,7 +666,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     if (c.probes.cols() > 0) {
       ScopedTimer t(times, "output");
       Segments segs;
-      sol.system.fill_segments(sol.G, so.core_radius, so.core_radius, segs);
+      sol.system.fill_segments(sol.G, {so.core_radius, so.core_radius}, segs);
       Points u;
       make_evaluator(so.evaluator, so.kernel, &so.tree)->induced_velocity(segs, c.probes, u);
       u.colwise() += c.freestream;
@@ -674,6 +678,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     uo.kernel = c.kernel;
     uo.rc_bound = c.core_radius;
     uo.rc_wake = c.wake_core_radius.value_or(c.core_radius);
+    if (c.core_growth == "diffusion") uo.core_growth = core_growth_rate(*c.kinematic_viscosity, c.core_growth_factor);
     uo.evaluator = *evaluator_kind_from_string(c.evaluator);
     uo.tree = tree_options(c);
     uo.verify_every = c.fmm_verify_every;
@@ -856,6 +861,14 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
                     {"vatistas_n", c.kernel.vatistas_n},
                     {"core_radius", c.core_radius},
                     {"wake_core_radius", c.wake_core_radius.value_or(c.core_radius)}};
+  if (unsteady) {
+    j["evaluator"]["core_growth"] = c.core_growth;
+    if (c.core_growth == "diffusion") {
+      j["evaluator"]["kinematic_viscosity"] = *c.kinematic_viscosity;
+      j["evaluator"]["core_growth_factor"] = c.core_growth_factor;
+      j["evaluator"]["core_growth_rate"] = core_growth_rate(*c.kinematic_viscosity, c.core_growth_factor);
+    }
+  }
   for (auto& [k, v] : extra_evaluator.items()) j["evaluator"][k] = v;
   for (auto& [k, v] : extra_verify.items()) j["evaluator"][k] = v;
   j["reference"] = {{"density", ref.density}, {"velocity", ref.velocity}, {"area", ref.area},

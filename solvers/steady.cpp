@@ -104,7 +104,7 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   {
     ScopedTimer t(sol.times, "loads");
     Segments segs;
-    sys.fill_segments(sol.G, opt.core_radius, opt.core_radius, segs);
+    sys.fill_segments(sol.G, {opt.core_radius, opt.core_radius}, segs);
     Points induced;
     eval->induced_velocity(segs, cps, induced);
     sol.mean_velocity = induced.colwise() + freestream;

@@ -44,6 +44,8 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
     : surfaces_(std::move(body_surfaces)), frames_(std::move(frames)), freestream_(freestream), opt_(opt), ref_(ref) {
   if (!(opt_.dt > 0)) throw std::invalid_argument("UnsteadySolver: dt must be positive");
   if (frames_.size() != surfaces_.size()) throw std::invalid_argument("UnsteadySolver: one frame chain per surface");
+  if (!(opt_.core_growth >= 0)) throw std::invalid_argument("UnsteadySolver: core_growth must be non-negative");
+  cores_ = {opt_.rc_bound, opt_.rc_wake, opt_.core_growth, opt_.dt};
   evaluator_ = make_evaluator(opt_.evaluator, opt_.kernel, &opt_.tree);
   for (const Surface& s : surfaces_) {
     offset_.push_back(nb_);
@@ -132,7 +134,7 @@ void UnsteadySolver::wake_velocity(Points& u) {
   std::vector<Eigen::VectorXd> bound;
   for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
   G = gather_circulations(system_, bound, wakes_);
-  system_.fill_segments(G, opt_.rc_bound, opt_.rc_wake, segs_);
+  system_.fill_segments(G, cores_, segs_);
   evaluator_->induced_velocity(segs_, x, u);
   if (verify_now_) verify(x, u);
   u.colwise() += freestream_;
@@ -144,7 +146,7 @@ void UnsteadySolver::velocity_at(const Points& x, Points& u) {
   for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
   const Eigen::VectorXd G = gather_circulations(system_, bound, wakes_);
   Segments segs;
-  system_.fill_segments(G, opt_.rc_bound, opt_.rc_wake, segs);
+  system_.fill_segments(G, cores_, segs);
   evaluator_->induced_velocity(segs, x, u);
   u.colwise() += freestream_;
 }
@@ -305,7 +307,7 @@ void UnsteadySolver::solve_and_load() {
   Points v_wake;
   {
     ScopedTimer t(times_, "assemble");
-    system_.fill_segments(Gw, opt_.rc_bound, opt_.rc_wake, segs_);
+    system_.fill_segments(Gw, cores_, segs_);
     evaluator_->induced_velocity(segs_, cps_, v_wake);
   }
   {
@@ -360,7 +362,7 @@ void UnsteadySolver::solve_and_load() {
     Gall.head(nb_) = G_;
     Eigen::VectorXd Gb = Eigen::VectorXd::Zero(system_.num_rings);
     Gb.head(nb_) = G_;
-    system_.fill_segments(Gb, opt_.rc_bound, opt_.rc_wake, segs_);
+    system_.fill_segments(Gb, cores_, segs_);
     Points v_bound;
     evaluator_->induced_velocity(segs_, cps_, v_bound);
     Points rel = v_bound + v_wake - cp_velocity_;

@@ -29,7 +29,10 @@ struct UnsteadyOptions {
   LatticePlacement placement = LatticePlacement::QuarterChord;
   SegmentKernel kernel;
   double rc_bound = 0.0;   ///< core radius of bound segments
-  double rc_wake = 0.0;    ///< core radius of wake segments
+  double rc_wake = 0.0;    ///< core radius of wake segments as they are shed
+  /// Viscous core growth of wake segments: d(rc²)/dt = 4·α·δ·ν (core_growth_rate(), core/vortex.hpp);
+  /// 0 keeps every wake core at rc_wake.
+  double core_growth = 0.0;
   EvaluatorKind evaluator = EvaluatorKind::Direct;
   TreecodeOptions tree;    ///< accuracy of the treecode evaluator
   Convection convection = Convection::Euler;
@@ -114,6 +117,7 @@ class UnsteadySolver {
   UnsteadyOptions opt_;
   ReferenceValues ref_;
   std::unique_ptr<VelocityEvaluator> evaluator_;
+  CoreRadii cores_;
 
   std::vector<Lattice> body_lattices_, lattices_;
   std::vector<WakeStrip> wakes_;

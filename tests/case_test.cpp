@@ -316,7 +316,7 @@ TEST_F(CaseFile, UnknownTableAndUnrelatedKey) {
   EXPECT_HAS(m, (":7:"));
   EXPECT_HAS(m, ("unknown key 'freestream.banana'"));
   EXPECT_LACKS(m, ("did you mean")) << "no suggestion when nothing is close";
-  EXPECT_HAS(m, ("known keys here: density velocity"));
+  EXPECT_HAS(m, ("known keys here: density kinematic_viscosity velocity"));
 }
 
 // --- wrong types -----------------------------------------------------------------------------------
@@ -671,6 +671,27 @@ TEST_F(CaseFile, UnsteadyWingNeedsDtAndAReferenceSpeed) {
   std::string avg = w;
   avg.replace(avg.find("steps = 10"), 10, "steps = 10\ndt = 0.1\naverage_revolutions = 2");
   EXPECT_HAS(error_of(write("avg.toml", avg)), "only rotor cases count revolutions");
+}
+
+TEST_F(CaseFile, CoreGrowthNeedsTheKinematicViscosity) {
+  const CaseSpec plain = read_case(write("plain.toml", kRotor));
+  EXPECT_EQ(plain.core_growth, "none");
+  EXPECT_EQ(plain.core_growth_factor, 1.0);
+  EXPECT_FALSE(plain.kinematic_viscosity);
+  const CaseSpec grown = read_case(write("grow.toml", kRotor),
+                                   {"solver.core_growth=\"diffusion\"", "solver.core_growth_factor=20",
+                                    "freestream.kinematic_viscosity=1.46e-5"});
+  EXPECT_EQ(grown.core_growth, "diffusion");
+  EXPECT_EQ(grown.core_growth_factor, 20.0);
+  EXPECT_EQ(*grown.kinematic_viscosity, 1.46e-5);
+  const std::string m = error_of(write("nonu.toml", kRotor), {"solver.core_growth=\"diffusion\""});
+  EXPECT_HAS(m, "'freestream.kinematic_viscosity': missing");
+  EXPECT_HAS(m, "core_growth");
+  EXPECT_HAS(error_of(write("delta.toml", kRotor), {"solver.core_growth_factor=0.5"}),
+             "an eddy-viscosity factor in [1, 1e6]");
+  EXPECT_HAS(error_of(write("nu.toml", kRotor), {"freestream.kinematic_viscosity=-1"}),
+             "a positive kinematic viscosity");
+  EXPECT_HAS(error_of(write("kind.toml", kRotor), {"solver.core_growth=\"difusion\""}), "diffusion");
 }
 
 TEST_F(CaseFile, SetAddressesASurfaceByItsName) {

@@ -148,8 +148,8 @@ TEST(Sphere, SurfaceVelocityAndPressureConvergeToPotentialFlow) {
 /// Relative difference of the segment circulations (each physical segment's net G⁺ − G⁻).
 double segment_difference(const SteadySolution& a, const SteadySolution& b) {
   Segments sa, sb;
-  a.system.fill_segments(a.G, 0, 0, sa);
-  b.system.fill_segments(b.G, 0, 0, sb);
+  a.system.fill_segments(a.G, {}, sa);
+  b.system.fill_segments(b.G, {}, sb);
   const Eigen::Map<const Eigen::VectorXd> ga(sa.gamma.data(), static_cast<Eigen::Index>(sa.gamma.size())),
       gb(sb.gamma.data(), static_cast<Eigen::Index>(sb.gamma.size()));
   return (gb - ga).norm() / ga.norm();

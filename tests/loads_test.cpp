@@ -50,7 +50,7 @@ TEST(Loads, PressureJumpForceMatchesKuttaJoukowskiOnBoundSegments) {
   const SteadySolution sol = plate_solution(4.0);
   const VortexSystem& sys = sol.system;
   Segments segs;
-  sys.fill_segments(sol.G, 0.0, 0.0, segs);
+  sys.fill_segments(sol.G, {}, segs);
   Points mids(3, static_cast<Eigen::Index>(sys.segments.size()));
   for (size_t i = 0; i < sys.segments.size(); ++i)
     mids.col(static_cast<Eigen::Index>(i)) = 0.5 * (sys.nodes.col(sys.segments[i].a) + sys.nodes.col(sys.segments[i].b));

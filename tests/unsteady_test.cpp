@@ -154,6 +154,52 @@ TEST(Unsteady, ShedRowsCarryThePreviousTrailingEdgeCirculationAndKelvinHolds) {
   EXPECT_GT(total_vorticity(sys, gather_circulations(sys, {u.bound_circulation(0)}, wakes)), 1e-3);
 }
 
+// Wake ages and core growth: a wing flying at −V through still air with a prescribed wake leaves
+// every wake node where the trailing edge was when it was shed, so a wake segment's age in steps is its
+// midpoint's distance behind the trailing edge over |V|·dt, found here from the geometry alone. The
+// grown core radius follows sqrt(rc² + growth·age·dt); bound segments (the trailing edge included)
+// keep their own radius.
+TEST(Unsteady, WakeSegmentAgesFollowTheirDistanceBehindTheTrailingEdge) {
+  UnsteadyOptions o;
+  o.dt = 0.1;
+  o.free_wake = false;
+  o.rc_bound = 0.02;
+  o.rc_wake = 0.01;
+  o.core_growth = 0.004;
+  ReferenceValues ref = wing_ref();
+  ref.velocity = 1.0;
+  FrameMotion flight;
+  flight.velocity = Vec3(-1, 0, 0);
+  UnsteadySolver u({make_flat_plate(kp_wing(), "w", "w")}, {FrameChain{{flight}}}, Vec3::Zero(), o, ref);
+  u.initialize();
+  const int steps = 6;
+  for (int n = 0; n < steps; ++n) u.advance();
+  std::vector<Lattice> lats{u.lattice(0)};
+  std::vector<WakeStrip> wakes{u.wake(0)};
+  const VortexSystem sys = build_vortex_system(lats, wakes);
+  const double te_x = lats[0].nodes(0, lats[0].trailing_edge.front());
+  const CoreRadii cores{o.rc_bound, o.rc_wake, o.core_growth, o.dt};
+  Segments segs;
+  sys.fill_segments(Eigen::VectorXd::Ones(sys.num_rings), cores, segs);
+  int wake = 0;
+  double oldest = 0;
+  for (size_t i = 0; i < sys.segments.size(); ++i) {
+    const auto& e = sys.segments[i];
+    if (sys.is_bound(e.plus)) {
+      EXPECT_EQ(segs.rc[i], o.rc_bound);
+      continue;
+    }
+    ++wake;
+    const double mid_x = 0.5 * (sys.nodes(0, e.a) + sys.nodes(0, e.b));
+    const double age = (mid_x - te_x) / (1.0 * o.dt);
+    EXPECT_NEAR(e.age, age, 1e-9) << "segment " << i;
+    EXPECT_NEAR(segs.rc[i], std::sqrt(o.rc_wake * o.rc_wake + o.core_growth * age * o.dt), 1e-12);
+    oldest = std::max(oldest, e.age);
+  }
+  EXPECT_EQ(wake, sys.num_wake_segments);
+  EXPECT_EQ(oldest, steps);
+}
+
 TEST(Unsteady, RigidRotorFactorisesOnceTwoRotorsInRelativeMotionEveryStep) {
   RotorParams rp;
   rp.blades = 2;

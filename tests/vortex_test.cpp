@@ -227,6 +227,33 @@ TEST(SegmentKernel, VatistasProfiles) {
   EXPECT_NEAR(infinite_line_speed(make_kernel(CoreModel::Vatistas, 2), 0.1 * rc, rc), near_axis, 1e-9 * near_axis);
 }
 
+// Viscous core growth (diffused_core_radius): from a line vortex (rc0 = 0) the core radius after
+// time t is the radius of peak swirl of the Lamb–Oseen vortex v(r) = Γ/(2πr)·(1 − exp(−r²/(4νt))),
+// found here by bisection on the profile's slope, r²·dv/dr ∝ 2x·e^(−x) − (1 − e^(−x)) with
+// x = r²/(4νt) (no α in the test). A wrong α (1.25, or 1 from the Gaussian width) misses the 1e-9
+// tolerance by orders of magnitude. A finite rc0 adds in squares, and δ multiplies ν.
+TEST(CoreGrowth, LineVortexGrowsToTheLambOseenPeakRadius) {
+  for (const auto& [nu, t] : std::vector<std::pair<double, double>>{{1.46e-5, 0.05}, {1e-3, 2.0}, {0.3, 7.0}}) {
+    const double width2 = 4 * nu * t;
+    auto slope = [&](double r) {
+      const double x = r * r / width2;
+      return 2 * x * std::exp(-x) - (1 - std::exp(-x));
+    };
+    double lo = 0.5 * std::sqrt(width2), hi = 3 * std::sqrt(width2);  // rising at lo, falling at hi
+    ASSERT_GT(slope(lo), 0);
+    ASSERT_LT(slope(hi), 0);
+    for (int i = 0; i < 200; ++i) (slope(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+    const double peak = 0.5 * (lo + hi);
+    EXPECT_NEAR(diffused_core_radius(0.0, core_growth_rate(nu, 1.0), t), peak, 1e-9 * peak) << "nu " << nu << " t " << t;
+  }
+  // e^α = 1 + 2α: where d/dr of the Lamb–Oseen profile vanishes.
+  EXPECT_NEAR(std::exp(kLambOseenAlpha), 1 + 2 * kLambOseenAlpha, 1e-14);
+  const double rc0 = 0.01, nu = 1.5e-5, delta = 12, t = 0.3;
+  const double grown = diffused_core_radius(rc0, core_growth_rate(nu, delta), t);
+  EXPECT_NEAR(grown * grown, rc0 * rc0 + std::pow(diffused_core_radius(0, core_growth_rate(delta * nu, 1), t), 2), 1e-18);
+  EXPECT_EQ(diffused_core_radius(rc0, 0.0, t), rc0);
+}
+
 TEST(SegmentKernel, RankineAndCutOffProfiles) {
   const double rc = 0.05;
   const SegmentKernel rankine = make_kernel(CoreModel::Rankine), cutoff = make_kernel(CoreModel::CutOff);
