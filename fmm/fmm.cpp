@@ -344,7 +344,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
                           for (int i = 0; i < kTargetBlock; ++i)
                             sphere.radius = std::max(sphere.radius, (Vec3(tx[i], ty[i], tz[i]) - sphere.centre).norm());
                           vis.sphere = &sphere;
-                          vis.log_theta = std::log(params_.theta);
+                          vis.set_theta(params_.theta);
                           for (int k = lists_.leaf_begin[static_cast<size_t>(leaf)];
                                k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
                             traverse(S, sphere, mac, stack, vis, lists_.leaf_source[static_cast<size_t>(k)]);

@@ -164,7 +164,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
     alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
     alignas(64) double u[kTargetBlock], v[kTargetBlock], w[kTargetBlock];
     VelocityVisitor vis{tree, expansion_, kernel_, curl_.data(), slot_.data(), tx, ty, tz, scratch.data(), u, v, w};
-    vis.log_theta = std::log(params_.theta);
+    vis.set_theta(params_.theta);
 #pragma omp for schedule(dynamic, 4)
     for (long b = 0; b < nb; ++b) {
       for (int t = 0; t < kTargetBlock; ++t) {

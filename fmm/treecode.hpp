@@ -138,7 +138,6 @@ void traverse(const Octree& tree, const TargetSphere& s, const Acceptance& mac, 
 /// m·θ^(p+1), a margin m = 1/10 below the bound of the least separated accepted cell (measured:
 /// m = 1 triples the relative L2 error on coaxial rings, since many cells add up).
 struct VelocityVisitor {
-  static constexpr double kLogMargin = -2.302585092994046;  // ln(1/10)
   static constexpr int kNearBatch = 64;
 
   const Octree& tree;
@@ -152,7 +151,11 @@ struct VelocityVisitor {
   long far_evaluations = 0, near_pairs = 0;
   long far_terms = 0;  ///< Σ term_count(p' + 1) over the far evaluations (their cost)
   const TargetSphere* sphere = nullptr;
-  double log_theta = 0;  ///< ln θ of the acceptance criterion (with sphere)
+  /// With sphere: a far cell at ρ = r_cell / (distance − sphere radius) < 1 is evaluated to the
+  /// smallest order p' with ρ^(p'+1) ≤ far_bound, where far_bound = θ^(p+1)/10 (set_theta()): the
+  /// truncation bound of the full order at the acceptance limit, with a margin of 10.
+  double far_bound = 0;
+  void set_theta(double theta) { far_bound = 0.1 * std::pow(theta, expansion.order() + 1); }
   int near_count = 0;    ///< gathered near ranges not yet summed
   int near_begin[kNearBatch] = {}, near_end[kNearBatch] = {};
 
@@ -161,9 +164,15 @@ struct VelocityVisitor {
     int order = expansion.order();
     if (sphere) {
       const double rho = c.radius / ((c.centre - sphere->centre).norm() - sphere->radius);
-      if (rho > 0 && rho < 1)
-        order = std::clamp(static_cast<int>(std::ceil(((order + 1) * log_theta + kLogMargin) / std::log(rho) - 1e-9)) - 1,
-                           1, order);
+      if (rho > 0 && rho < 1) {
+        double power = rho * rho;  // ρ^(q+1)
+        int q = 1;
+        while (q < order && power > far_bound) {
+          power *= rho;
+          ++q;
+        }
+        order = q;
+      }
     }
     expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()), c.centre,
                        tx, ty, tz, scratch, u, v, w, order);
