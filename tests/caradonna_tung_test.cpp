@@ -3,7 +3,7 @@
 // of a model helicopter rotor in hover", NASA TM-81232: collective 8°, 1250 rpm, CT = 0.00459.
 //
 // The committed case runs 9 revolutions (thesis §5.5) and averages the last two; measured with
-// FastWake (README): CT = 0.004718, +2.8 % (AVX-512 kernel; 0.004791 with the portable one: the
+// FastWake (README): CT = 0.004729, +3.0 % (AVX-512 kernel; 0.004791 with the portable one: the
 // free wake amplifies last-bit differences). To keep CI fast this test runs 4 revolutions and
 // averages revolutions 3–4, after checking that the run has settled: the per-revolution means of
 // revolutions 3 and 4 agree within 3 % (in the 9-revolution run, revolutions 2–9 all lie within
