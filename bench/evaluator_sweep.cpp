@@ -14,8 +14,8 @@
 // one warm-up call each, then the median wall time of `repeats` calls — and compares the results:
 //   rel_l2  = ‖u_fast − u_direct‖₂ / ‖u_direct‖₂ over all (or the sampled) targets,
 //   max_rel = max_t |u_fast,t − u_direct,t| / RMS_t |u_direct,t|   (largest error on the RMS scale).
-// Above 1e5 segments the direct reference runs on a fixed, seeded sample of 2000 targets and direct_s
-// is extrapolated linearly in the number of targets (direct_sampled = true).
+// Above 1e5 segments the direct reference runs on a fixed, seeded sample of 2000 targets (timed the
+// same way) and direct_s is extrapolated linearly in the number of targets (direct_sampled = true).
 // peak_rss_mb is the process's peak resident set so far (getrusage), so it is monotone over a sweep
 // in increasing size; fmm_phases holds the FMM's phase wall times of its last timed call.
 //
@@ -371,7 +371,9 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < sample.size(); ++i) sample_targets.col(Eigen::Index(i)) = p.targets.col(sample[i]);
     DirectEvaluator direct(kernel);
     Points ref;
-    const double direct_run = time_median(sampled ? 1 : repeats, [&] { direct.induced_velocity(p.segments, sample_targets, ref); });
+    // The sample's direct sum is timed like the fast evaluators (median of `repeats`): one call of a
+    // few seconds would take a burst of the host's steal at full weight.
+    const double direct_run = time_median(repeats, [&] { direct.induced_velocity(p.segments, sample_targets, ref); });
     const double direct_s = direct_run * static_cast<double>(nt) / static_cast<double>(sample.size());
 
     struct Errors {
