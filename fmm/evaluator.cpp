@@ -30,7 +30,7 @@ std::optional<EvaluatorKind> evaluator_kind_from_string(std::string_view s) {
 
 namespace {
 
-constexpr int kBlock = kTargetBlock;
+constexpr int kBlock = kWideBlock;
 // Sources per pass: 8 arrays × 8192 doubles = 512 KiB, inside a core's L2. Every thread runs its
 // target blocks over one chunk of segments before the next, so a long wake streams from memory
 // once per chunk and thread instead of once per target block (at 10⁶ segments the whole set is
@@ -63,8 +63,8 @@ void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets,
 #pragma omp for schedule(static)
     for (Eigen::Index blk = 0; blk < blocks; ++blk) {
       const size_t i = static_cast<size_t>(blk) * kBlock;
-      p2p_block(kernel_, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],
-                &acc[2 * lanes + i]);
+      p2p_block_wide(kernel_, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],
+                     &acc[2 * lanes + i]);
     }
   }
   for (Eigen::Index j = 0; j < m; ++j)

@@ -219,17 +219,17 @@ SimdIsa p2p_isa() {
 
 namespace {
 
-template <class Ranges>
+template <int T = kTargetBlock, class Ranges>
 void dispatch(SimdIsa isa, const SegmentKernel& kernel, const Ranges& s, const double* tx, const double* ty,
               const double* tz, double* u, double* v, double* w) {
   if (!p2p_isa_available(isa))
     throw std::invalid_argument("p2p_block: this CPU has no " + std::string(to_string(isa)) + " instructions");
   switch (isa) {
 #if FASTWAKE_X86_SIMD
-    case SimdIsa::Avx512: avx512::run(kernel, s, tx, ty, tz, u, v, w); return;
-    case SimdIsa::Avx2: avx2::run(kernel, s, tx, ty, tz, u, v, w); return;
+    case SimdIsa::Avx512: avx512::run<T>(kernel, s, tx, ty, tz, u, v, w); return;
+    case SimdIsa::Avx2: avx2::run<T>(kernel, s, tx, ty, tz, u, v, w); return;
 #endif
-    default: portable::run(kernel, s, tx, ty, tz, u, v, w); return;
+    default: portable::run<T>(kernel, s, tx, ty, tz, u, v, w); return;
   }
 }
 
@@ -253,6 +253,16 @@ void p2p_block(const SegmentKernel& kernel, const SegmentRange& s, const double*
 void p2p_block(const SegmentKernel& kernel, const SegmentRanges& s, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w) {
   dispatch(p2p_isa(), kernel, s, tx, ty, tz, u, v, w);
+}
+
+void p2p_block_wide(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
+                    const double* tz, double* u, double* v, double* w) {
+  dispatch<kWideBlock>(isa, kernel, OneRange{s, 1}, tx, ty, tz, u, v, w);
+}
+
+void p2p_block_wide(const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
+                    const double* tz, double* u, double* v, double* w) {
+  dispatch<kWideBlock>(p2p_isa(), kernel, OneRange{s, 1}, tx, ty, tz, u, v, w);
 }
 
 }  // namespace fastwake

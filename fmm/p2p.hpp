@@ -21,6 +21,8 @@ namespace fastwake {
 
 /// Targets per SIMD block (one AVX-512 register of doubles).
 inline constexpr int kTargetBlock = 8;
+/// Targets per block of p2p_block_wide (two AVX-512 registers), for direct summation.
+inline constexpr int kWideBlock = 2 * kTargetBlock;
 
 /// A contiguous range of segments in SoA layout (pointers into a Segments, not owning).
 struct SegmentRange {
@@ -60,6 +62,13 @@ void p2p_block(const SegmentKernel& kernel, const SegmentRange& src, const doubl
 void p2p_block(const SegmentKernel& kernel, const SegmentRanges& src, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w);
 
+/// p2p_block for kWideBlock targets (tx … w each kWideBlock long): two registers of targets per
+/// source, so each source's quantities are loaded and prepared once per 16 targets and the two
+/// halves' arithmetic overlaps. Bit for bit two p2p_block calls on the halves (every lane runs the
+/// same operations in the same order). DirectEvaluator's block.
+void p2p_block_wide(const SegmentKernel& kernel, const SegmentRange& src, const double* tx, const double* ty,
+                    const double* tz, double* u, double* v, double* w);
+
 /// Instruction sets of the P2P kernel.
 enum class SimdIsa { Portable, Avx2, Avx512 };
 std::string_view to_string(SimdIsa isa);
@@ -77,5 +86,7 @@ void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& src
                const double* ty, const double* tz, double* u, double* v, double* w);
 void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRanges& src, const double* tx,
                const double* ty, const double* tz, double* u, double* v, double* w);
+void p2p_block_wide(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& src, const double* tx,
+                    const double* ty, const double* tz, double* u, double* v, double* w);
 
 }  // namespace fastwake

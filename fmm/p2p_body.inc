@@ -98,10 +98,12 @@ FASTWAKE_INLINE void interact(V px, V py, V pz, V ax, V ay, V az, V bx, V by, V 
 }
 
 // Ranges: `count` and operator[](int) giving a SegmentRange (SegmentRanges, or OneRange in p2p.cpp).
-template <CoreModel M, int N, class Ranges>
+// T targets (kTargetBlock, or kWideBlock for direct summation): every lane runs the same operations
+// in the same order whatever T is, so T changes the time, not the bits.
+template <CoreModel M, int N, int T, class Ranges>
 void block_sum(const Ranges& ranges, const double* tx, const double* ty, const double* tz, int n, double* u,
                double* v, double* w) {
-  constexpr int kVecs = kTargetBlock / kLanes;
+  constexpr int kVecs = T / kLanes;
   V px[kVecs], py[kVecs], pz[kVecs], uu[kVecs], vv[kVecs], ww[kVecs];
   for (int h = 0; h < kVecs; ++h) {
     px[h] = load(tx + h * kLanes);
@@ -140,18 +142,18 @@ void block_sum(const Ranges& ranges, const double* tx, const double* ty, const d
 }
 
 // The kernel's core model picks the instance.
-template <class Ranges>
+template <int T, class Ranges>
 void run(const SegmentKernel& kernel, const Ranges& s, const double* tx, const double* ty, const double* tz, double* u,
          double* v, double* w) {
   const int n = kernel.vatistas_n;
   switch (kernel.model) {
-    case CoreModel::Singular: block_sum<CoreModel::Singular, 0>(s, tx, ty, tz, n, u, v, w); return;
-    case CoreModel::Rankine: block_sum<CoreModel::Rankine, 0>(s, tx, ty, tz, n, u, v, w); return;
-    case CoreModel::CutOff: block_sum<CoreModel::CutOff, 0>(s, tx, ty, tz, n, u, v, w); return;
+    case CoreModel::Singular: block_sum<CoreModel::Singular, 0, T>(s, tx, ty, tz, n, u, v, w); return;
+    case CoreModel::Rankine: block_sum<CoreModel::Rankine, 0, T>(s, tx, ty, tz, n, u, v, w); return;
+    case CoreModel::CutOff: block_sum<CoreModel::CutOff, 0, T>(s, tx, ty, tz, n, u, v, w); return;
     case CoreModel::Vatistas:
-      if (n == 2) block_sum<CoreModel::Vatistas, 2>(s, tx, ty, tz, n, u, v, w);
-      else if (n == 1) block_sum<CoreModel::Vatistas, 1>(s, tx, ty, tz, n, u, v, w);
-      else block_sum<CoreModel::Vatistas, 0>(s, tx, ty, tz, n, u, v, w);
+      if (n == 2) block_sum<CoreModel::Vatistas, 2, T>(s, tx, ty, tz, n, u, v, w);
+      else if (n == 1) block_sum<CoreModel::Vatistas, 1, T>(s, tx, ty, tz, n, u, v, w);
+      else block_sum<CoreModel::Vatistas, 0, T>(s, tx, ty, tz, n, u, v, w);
       return;
   }
 }

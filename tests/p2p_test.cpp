@@ -312,6 +312,50 @@ TEST(P2pBlock, RangeListsSumLikeOneCallPerRange) {
   }
 }
 
+// The wide block (direct summation's) is two ordinary blocks side by side, bit for bit: every
+// instruction set and core model, over more than one chunk of sources, with an end-point target
+// and a zero-length segment.
+TEST(P2pBlock, WideBlockSumsLikeTwoBlocks) {
+  std::mt19937 rng(53);
+  std::uniform_real_distribution<double> U(0.0, 1.0), R(0.0, 0.05);
+  Segments s;
+  s.resize(600);
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Vec3 a(U(rng), U(rng), U(rng));
+    s.set(j, a, j == 77 ? a : Vec3(a + 0.2 * random_unit(rng)), U(rng) - 0.5, R(rng));
+  }
+  alignas(64) double tx[kWideBlock], ty[kWideBlock], tz[kWideBlock];
+  for (int t = 0; t < kWideBlock; ++t) {
+    tx[t] = U(rng);
+    ty[t] = U(rng);
+    tz[t] = U(rng);
+  }
+  tx[11] = s.ax[400];  // on an end point, in the second half
+  ty[11] = s.ay[400];
+  tz[11] = s.az[400];
+  const SegmentRange all = SegmentRange::of(s, 0, s.size());
+  for (SimdIsa isa : available_isas()) {
+    for (const SegmentKernel& k : all_kernels()) {
+      alignas(64) double u[kWideBlock], v[kWideBlock], w[kWideBlock];
+      alignas(64) double ru[kWideBlock], rv[kWideBlock], rw[kWideBlock];
+      for (int t = 0; t < kWideBlock; ++t) {
+        u[t] = ru[t] = 0.1 * t;
+        v[t] = rv[t] = -0.2;
+        w[t] = rw[t] = 0.3;
+      }
+      p2p_block_wide(isa, k, all, tx, ty, tz, u, v, w);
+      for (int h = 0; h < kWideBlock; h += kTargetBlock)
+        p2p_block(isa, k, all, tx + h, ty + h, tz + h, ru + h, rv + h, rw + h);
+      for (int t = 0; t < kWideBlock; ++t) {
+        EXPECT_EQ(u[t], ru[t]) << label(isa, k) << " target " << t;
+        EXPECT_EQ(v[t], rv[t]) << label(isa, k) << " target " << t;
+        EXPECT_EQ(w[t], rw[t]) << label(isa, k) << " target " << t;
+      }
+      EXPECT_NE(u[0], 0.0) << label(isa, k);
+    }
+  }
+}
+
 // Lanes are independent: a target gives the same bits in any lane of its block, and an empty range
 // leaves the block untouched.
 TEST(P2pBlock, LanesAreIndependentAndEmptyRangesAddNothing) {
