@@ -191,7 +191,7 @@ TEST(Unsteady, WakeSegmentAgesFollowTheirDistanceBehindTheTrailingEdge) {
     }
     ++wake;
     const double mid_x = 0.5 * (sys.nodes(0, e.a) + sys.nodes(0, e.b));
-    const double age = (mid_x - te_x) / (1.0 * o.dt);
+    const double age = (mid_x - te_x) / (flight.velocity.norm() * o.dt);
     EXPECT_NEAR(e.age, age, 1e-9) << "segment " << i;
     EXPECT_NEAR(segs.rc[i], std::sqrt(o.rc_wake * o.rc_wake + o.core_growth * age * o.dt), 1e-12);
     oldest = std::max(oldest, e.age);
