@@ -296,6 +296,7 @@ struct State {
   const PanelLoads* panels = nullptr;
   std::vector<int> offset;
   std::vector<Pose> poses;                   ///< per surface (identity for steady)
+  const CoreRadii* cores = nullptr;          ///< unsteady cases with growing wake cores, else null
 };
 
 /// Coefficients of one state: total, per group, and CT/CQ of rotor groups.
@@ -473,7 +474,15 @@ class Outputs {
       if (w.num_rings() > 0) {
         const std::string wf = base + "_wake_" + tag + ".vtp";
         const Eigen::MatrixXd wg = st.wake_gamma[s].transpose();
-        write_file_atomic(dir / wf, vtp_polydata(w.nodes, w.rings(), {{"G", wg}}));
+        if (st.cores) {
+          // Ring (r, k) spans rows r and r + 1: its core radius is that of its trailing sides' age r + 1/2.
+          Eigen::MatrixXd rc(1, w.num_rings());
+          for (int r = 0; r < w.rows(); ++r)
+            for (int k = 0; k + 1 < w.width; ++k) rc(0, w.ring(r, k)) = st.cores->wake_at(r + 0.5);
+          write_file_atomic(dir / wf, vtp_polydata(w.nodes, w.rings(), {{"G", wg}, {"rc", rc}}));
+        } else {
+          write_file_atomic(dir / wf, vtp_polydata(w.nodes, w.rings(), {{"G", wg}}));
+        }
         entries_.push_back({time, part++, wf});
       }
     }
@@ -705,6 +714,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
         st.offset.push_back(solver.bound_offset(s));
         st.poses.push_back(solver.pose(s));
       }
+      if (solver.cores().growth > 0) st.cores = &solver.cores();
       return st;
     };
     const bool tty = isatty(STDERR_FILENO);

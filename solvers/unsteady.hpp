@@ -98,6 +98,8 @@ class UnsteadySolver {
   const PhaseTimes& times() const { return times_; }
   PhaseTimes& times() { return times_; }
   const UnsteadyOptions& options() const { return opt_; }
+  /// Core radii of the segments (bound, wake as shed, growth with age).
+  const CoreRadii& cores() const { return cores_; }
   /// Total velocity (free stream + bound lattices + wakes, circulations of the last solve) at
   /// arbitrary points, through the case's evaluator (probes).
   void velocity_at(const Points& x, Points& u);

@@ -460,6 +460,36 @@ TEST_F(Cli, UnsteadyRunReportsTimingWakeSizeAndRotorCoefficients) {
   EXPECT_HAS(span, "rotor.blade1,");
 }
 
+// The shipped core-growth case: summary.json reports the growth, and the wake VTK files carry each
+// ring's core radius, sqrt(rc0² + 4·α·δ·ν·τ) at the age τ = (r + 1/2)·dt of its trailing sides.
+TEST_F(Cli, CoreGrowthCaseReportsTheRateAndWritesWakeCoreRadii) {
+  const fs::path out = dir_ / "grow";
+  const std::string cg = (fs::path(FASTWAKE_SOURCE_DIR) / "cases/caradonna-tung/core-growth.toml").string();
+  const Result r = fastwake("run " + quote(cg) + " --out " + quote(out) +
+                            " --set simulation.revolutions=0.1667 --set surface.0.spanwise_panels=3"
+                            " --set surface.0.chordwise_panels=2 --set output.every=6");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "summary.json"));
+  const double nu = 1.46e-5, delta = 20.0, rate = 4 * 1.2564312086261697 * delta * nu;  // the case's ν and δ
+  EXPECT_EQ(j["evaluator"]["core_growth"], "diffusion");
+  EXPECT_DOUBLE_EQ(j["evaluator"]["kinematic_viscosity"].get<double>(), nu);
+  EXPECT_DOUBLE_EQ(j["evaluator"]["core_growth_factor"].get<double>(), delta);
+  EXPECT_NEAR(j["evaluator"]["core_growth_rate"].get<double>(), rate, 1e-15);
+  const std::string vtp = slurp(out / "vtk" / "rotor.blade0_wake_000006.vtp");
+  const size_t at = vtp.find("Name=\"rc\"");
+  ASSERT_NE(at, std::string::npos) << "no rc array in the wake file";
+  // Rings in row order, 3 per row (4 trailing-edge nodes): the first is half a step old, the last
+  // (row 5) five and a half.
+  std::istringstream values(vtp.substr(vtp.find('>', at) + 1));
+  std::vector<double> rc;
+  for (double x; rc.size() < 18 && values >> x;) rc.push_back(x);
+  ASSERT_EQ(rc.size(), 18u);
+  const double rc0 = 0.005715, dt = 10.0 / (1250.0 * 6.0);  // 10° per step at 1250 rpm
+  EXPECT_NEAR(rc.front(), std::sqrt(rc0 * rc0 + rate * 0.5 * dt), 1e-9);
+  EXPECT_NEAR(rc.back(), std::sqrt(rc0 * rc0 + rate * 5.5 * dt), 1e-9);
+  EXPECT_GT(rc.back(), rc.front());
+}
+
 TEST_F(Cli, NearlySingularSystemIsRejectedNotSolved) {
   // Two coincident 4 × 8 wings: the LU does not break down exactly but the result is garbage
   // (CL ~ 1e22); the rcond check stops the run with exit code 3.
