@@ -102,6 +102,12 @@ struct CaseSpec {
 
   std::vector<SurfaceSpec> surfaces;
 
+  /// d(rc²)/dt of the wake cores (core_growth_rate() of ν and δ with "diffusion", else 0).
+  double wake_core_growth_rate() const {
+    return core_growth == "diffusion" && kinematic_viscosity ? core_growth_rate(*kinematic_viscosity, core_growth_factor)
+                                                              : 0.0;
+  }
+
   bool has_rotor() const {
     for (const auto& s : surfaces)
       if (s.is_rotor()) return true;

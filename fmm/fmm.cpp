@@ -315,6 +315,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   // Near lists of the leaf and its ancestors (P2P), then the leaf's treecode walks, per target block.
   t0 = Clock::now();
   const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size};
+  const double far_bound = VelocityVisitor::far_bound_for(params_.theta, expansion_.order());
   long m2p_count = 0, near_pairs = 0, far_terms = 0;
 #pragma omp parallel reduction(+ : m2p_count, near_pairs, far_terms)
   {
@@ -344,7 +345,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
                           for (int i = 0; i < kTargetBlock; ++i)
                             sphere.radius = std::max(sphere.radius, (Vec3(tx[i], ty[i], tz[i]) - sphere.centre).norm());
                           vis.sphere = &sphere;
-                          vis.set_theta(params_.theta);
+                          vis.far_bound = far_bound;
                           for (int k = lists_.leaf_begin[static_cast<size_t>(leaf)];
                                k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
                             traverse(S, sphere, mac, stack, vis, lists_.leaf_source[static_cast<size_t>(k)]);

@@ -155,7 +155,8 @@ struct VelocityVisitor {
   /// smallest order p' with ρ^(p'+1) ≤ far_bound, where far_bound = θ^(p+1)/10 (set_theta()): the
   /// truncation bound of the full order at the acceptance limit, with a margin of 10.
   double far_bound = 0;
-  void set_theta(double theta) { far_bound = 0.1 * std::pow(theta, expansion.order() + 1); }
+  static double far_bound_for(double theta, int order) { return 0.1 * std::pow(theta, order + 1); }
+  void set_theta(double theta) { far_bound = far_bound_for(theta, expansion.order()); }
   int near_count = 0;    ///< gathered near ranges not yet summed
   int near_begin[kNearBatch] = {}, near_end[kNearBatch] = {};
 

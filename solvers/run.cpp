@@ -193,8 +193,7 @@ std::string describe_case(const CaseSpec& c) {
      << ", wake rc = " << c.wake_core_radius.value_or(c.core_radius) << ")\n";
   if (unsteady && c.core_growth == "diffusion")
     os << "  wake cores grow by diffusion: rc² = rc_wake² + 4·α·δ·ν·age with ν = " << *c.kinematic_viscosity
-       << ", δ = " << c.core_growth_factor << " (d(rc²)/dt = " << core_growth_rate(*c.kinematic_viscosity, c.core_growth_factor)
-       << ")\n";
+       << ", δ = " << c.core_growth_factor << " (d(rc²)/dt = " << c.wake_core_growth_rate() << ")\n";
   if (unsteady) {
     const TimeSettings t = resolve_time(c);
     os << "  " << t.steps << " steps of dt = " << t.dt;
@@ -473,16 +472,15 @@ class Outputs {
       const WakeStrip& w = *st.wakes[s];
       if (w.num_rings() > 0) {
         const std::string wf = base + "_wake_" + tag + ".vtp";
-        const Eigen::MatrixXd wg = st.wake_gamma[s].transpose();
+        std::vector<CellField> fields{{"G", st.wake_gamma[s].transpose()}};
         if (st.cores) {
           // Ring (r, k) spans rows r and r + 1: its core radius is that of its trailing sides' age r + 1/2.
           Eigen::MatrixXd rc(1, w.num_rings());
           for (int r = 0; r < w.rows(); ++r)
             for (int k = 0; k + 1 < w.width; ++k) rc(0, w.ring(r, k)) = st.cores->wake_at(r + 0.5);
-          write_file_atomic(dir / wf, vtp_polydata(w.nodes, w.rings(), {{"G", wg}, {"rc", rc}}));
-        } else {
-          write_file_atomic(dir / wf, vtp_polydata(w.nodes, w.rings(), {{"G", wg}}));
+          fields.push_back({"rc", rc});
         }
+        write_file_atomic(dir / wf, vtp_polydata(w.nodes, w.rings(), fields));
         entries_.push_back({time, part++, wf});
       }
     }
@@ -687,7 +685,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     uo.kernel = c.kernel;
     uo.rc_bound = c.core_radius;
     uo.rc_wake = c.wake_core_radius.value_or(c.core_radius);
-    if (c.core_growth == "diffusion") uo.core_growth = core_growth_rate(*c.kinematic_viscosity, c.core_growth_factor);
+    uo.core_growth = c.wake_core_growth_rate();
     uo.evaluator = *evaluator_kind_from_string(c.evaluator);
     uo.tree = tree_options(c);
     uo.verify_every = c.fmm_verify_every;
@@ -876,7 +874,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     if (c.core_growth == "diffusion") {
       j["evaluator"]["kinematic_viscosity"] = *c.kinematic_viscosity;
       j["evaluator"]["core_growth_factor"] = c.core_growth_factor;
-      j["evaluator"]["core_growth_rate"] = core_growth_rate(*c.kinematic_viscosity, c.core_growth_factor);
+      j["evaluator"]["core_growth_rate"] = c.wake_core_growth_rate();
     }
   }
   for (auto& [k, v] : extra_evaluator.items()) j["evaluator"][k] = v;

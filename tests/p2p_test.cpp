@@ -265,6 +265,27 @@ TEST(P2pBlock, LongRangesAccumulateInSourceOrder) {
   }
 }
 
+// Two sets of block sums (u, v, w and ru, rv, rw) started from the same values, for bit-for-bit
+// comparisons of two ways of summing the same sources.
+template <int N>
+struct TwinSums {
+  alignas(64) double u[N], v[N], w[N], ru[N], rv[N], rw[N];
+  TwinSums() {
+    for (int t = 0; t < N; ++t) {
+      u[t] = ru[t] = 0.1 * t;
+      v[t] = rv[t] = -0.2;
+      w[t] = rw[t] = 0.3;
+    }
+  }
+  void expect_equal(const std::string& what) const {
+    for (int t = 0; t < N; ++t) {
+      EXPECT_EQ(u[t], ru[t]) << what << " target " << t;
+      EXPECT_EQ(v[t], rv[t]) << what << " target " << t;
+      EXPECT_EQ(w[t], rw[t]) << what << " target " << t;
+    }
+  }
+};
+
 // A list of ranges (the fast evaluators' gathered near cells) sums exactly as one call per range in
 // list order: out of order, overlapping, empty, one segment, and longer than a chunk of 256.
 TEST(P2pBlock, RangeListsSumLikeOneCallPerRange) {
@@ -289,25 +310,15 @@ TEST(P2pBlock, RangeListsSumLikeOneCallPerRange) {
   tz[5] = s.bz[41];
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
-      alignas(64) double u[kTargetBlock], v[kTargetBlock], w[kTargetBlock];
-      alignas(64) double ru[kTargetBlock], rv[kTargetBlock], rw[kTargetBlock];
-      for (int t = 0; t < kTargetBlock; ++t) {
-        u[t] = ru[t] = 0.1 * t;
-        v[t] = rv[t] = -0.2;
-        w[t] = rw[t] = 0.3;
-      }
-      p2p_block(isa, k, SegmentRanges{&s, begin.data(), end.data(), static_cast<int>(begin.size())}, tx, ty, tz, u, v,
-                w);
+      TwinSums<kTargetBlock> sums;
+      p2p_block(isa, k, SegmentRanges{&s, begin.data(), end.data(), static_cast<int>(begin.size())}, tx, ty, tz,
+                sums.u, sums.v, sums.w);
       for (size_t r = 0; r < begin.size(); ++r)
-        p2p_block(isa, k, SegmentRange::of(s, static_cast<size_t>(begin[r]), static_cast<size_t>(end[r])), tx, ty, tz, ru,
-                  rv, rw);
-      for (int t = 0; t < kTargetBlock; ++t) {
-        EXPECT_EQ(u[t], ru[t]) << label(isa, k) << " target " << t;
-        EXPECT_EQ(v[t], rv[t]) << label(isa, k) << " target " << t;
-        EXPECT_EQ(w[t], rw[t]) << label(isa, k) << " target " << t;
-      }
+        p2p_block(isa, k, SegmentRange::of(s, static_cast<size_t>(begin[r]), static_cast<size_t>(end[r])), tx, ty, tz,
+                  sums.ru, sums.rv, sums.rw);
+      sums.expect_equal(label(isa, k));
       // The list added something (so the comparison is not between two untouched blocks).
-      EXPECT_NE(u[0], 0.0) << label(isa, k);
+      EXPECT_NE(sums.u[0], 0.0) << label(isa, k);
     }
   }
 }
@@ -336,22 +347,12 @@ TEST(P2pBlock, WideBlockSumsLikeTwoBlocks) {
   const SegmentRange all = SegmentRange::of(s, 0, s.size());
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
-      alignas(64) double u[kWideBlock], v[kWideBlock], w[kWideBlock];
-      alignas(64) double ru[kWideBlock], rv[kWideBlock], rw[kWideBlock];
-      for (int t = 0; t < kWideBlock; ++t) {
-        u[t] = ru[t] = 0.1 * t;
-        v[t] = rv[t] = -0.2;
-        w[t] = rw[t] = 0.3;
-      }
-      p2p_block_wide(isa, k, all, tx, ty, tz, u, v, w);
+      TwinSums<kWideBlock> sums;
+      p2p_block_wide(isa, k, all, tx, ty, tz, sums.u, sums.v, sums.w);
       for (int h = 0; h < kWideBlock; h += kTargetBlock)
-        p2p_block(isa, k, all, tx + h, ty + h, tz + h, ru + h, rv + h, rw + h);
-      for (int t = 0; t < kWideBlock; ++t) {
-        EXPECT_EQ(u[t], ru[t]) << label(isa, k) << " target " << t;
-        EXPECT_EQ(v[t], rv[t]) << label(isa, k) << " target " << t;
-        EXPECT_EQ(w[t], rw[t]) << label(isa, k) << " target " << t;
-      }
-      EXPECT_NE(u[0], 0.0) << label(isa, k);
+        p2p_block(isa, k, all, tx + h, ty + h, tz + h, sums.ru + h, sums.rv + h, sums.rw + h);
+      sums.expect_equal(label(isa, k));
+      EXPECT_NE(sums.u[0], 0.0) << label(isa, k);
     }
   }
 }
