@@ -470,7 +470,8 @@ TEST_F(Cli, CoreGrowthCaseReportsTheRateAndWritesWakeCoreRadii) {
                             " --set surface.0.chordwise_panels=2 --set output.every=6");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "summary.json"));
-  const double nu = 1.46e-5, delta = 20.0, rate = 4 * 1.2564312086261697 * delta * nu;  // the case's ν and δ
+  // ν and δ as the case file sets them; α = 1.25643…, the root of e^α = 1 + 2α (Lamb–Oseen peak swirl).
+  const double nu = 1.46e-5, delta = 20.0, rate = 4 * 1.2564312086261697 * delta * nu;
   EXPECT_EQ(j["evaluator"]["core_growth"], "diffusion");
   EXPECT_DOUBLE_EQ(j["evaluator"]["kinematic_viscosity"].get<double>(), nu);
   EXPECT_DOUBLE_EQ(j["evaluator"]["core_growth_factor"].get<double>(), delta);
