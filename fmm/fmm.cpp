@@ -23,7 +23,7 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   // 0.45…0.55. Below 1e-7, θ = 0.35 (p = 16 at 1e-9): 6–8 % less work than 0.4 on the rotor wake.
   p.theta = o.theta > 0 ? o.theta : (tol >= 1e-4 ? 0.5 : (tol >= 1e-7 ? 0.4 : 0.35));
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
-  p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
+  p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, kLowestOrder, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
   // Measured by the work count (bench/README.md): 128 against 32 cuts it by 10–20 % on the rotor
   // wake at 2e4…3e5 segments and tolerances 1e-4 and 1e-6, and by 14 % on the free wake; 512 is

@@ -37,7 +37,7 @@ TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   const double tol = o.tolerance;
   p.theta = o.theta > 0 ? o.theta : (tol >= 1e-4 ? 0.5 : (tol >= 1e-7 ? 0.4 : 0.3));
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
-  p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, 1, 30);
+  p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, kLowestOrder, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
   p.segment_split = o.segment_split;
   p.min_far_size = o.min_far_size >= 0 ? o.min_far_size : default_min_far_size(p.order);  // the cost balance

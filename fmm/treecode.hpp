@@ -61,6 +61,13 @@ inline constexpr double kMinFarFactor = 0.35;
 /// The default `min_far_size` at expansion order p: kMinFarFactor · term_count(p + 1).
 inline int default_min_far_size(int order) { return static_cast<int>(kMinFarFactor * term_count(order + 1)); }
 
+/// The lowest order the tolerance picks (both fast evaluators; an explicit `order` may go lower).
+/// The error model C·θ^(p+1) with C ≈ 0.01 holds from p = 2 on, but at p = 1 C is 0.04–0.1
+/// (measured at tolerance 1e-2, θ = 0.5, 2·10⁴ segments: relative L2 errors 1.3e-2 on the rotor
+/// wake and 2.2e-2 on coaxial rings against 3.1e-3 and 3.5e-3 at p = 2), so tolerances from 5e-3
+/// up, which the model gave p = 1, would not be met.
+inline constexpr int kLowestOrder = 2;
+
 /// The resolved settings (options with the tolerance-driven defaults filled in).
 struct TreecodeParameters {
   int order = 0;

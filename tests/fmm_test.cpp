@@ -185,7 +185,7 @@ void check_against_direct(const char* label, const Problem& p, const SegmentKern
   for (size_t i = 1; i < err.size(); ++i)
     EXPECT_LT(err[i], 0.5 * err[i - 1]) << label << " p=" << 2 * i << " → " << 2 * i + 2 << ": " << err[i - 1]
                                         << " → " << err[i];
-  for (double tol : {1e-3, 1e-6, 1e-9})
+  for (double tol : {1e-2, 1e-3, 1e-6, 1e-9})
     for (int forced : {0, 1}) {
       TreecodeOptions o;
       o.tolerance = tol;
@@ -212,7 +212,7 @@ TEST(FmmEvaluator, SingularLawMeetsTolerancesThroughMultipoles) {
   const Problem problems[] = {random_cloud(3000, 1500, 61), coaxial_rings(10, 300), rotor_helices(300, 62)};
   for (const Problem& p : problems) {
     const Points ref = direct(singular, p);
-    for (double tol : {1e-3, 1e-6, 1e-9}) {
+    for (double tol : {1e-2, 1e-3, 1e-6, 1e-9}) {
       TreecodeOptions o;
       o.tolerance = tol;
       o.min_far_size = 0;

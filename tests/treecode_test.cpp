@@ -238,7 +238,7 @@ void check_against_direct(const char* label, const Problem& p, const SegmentKern
                                   << err[i];
   // At the chosen (p, θ) for each tolerance: with the default cost balance, and with every accepted
   // cell forced through its multipole (min_far_size = 0), which tests the (p, θ) choice itself.
-  for (double tol : {1e-3, 1e-6, 1e-9})
+  for (double tol : {1e-2, 1e-3, 1e-6, 1e-9})
     for (int forced : {0, 1}) {
     TreecodeOptions o;
     o.tolerance = tol;
@@ -274,7 +274,7 @@ TEST(TreecodeEvaluator, SingularLawMeetsTolerancesThroughMultipoles) {
   const Problem problems[] = {random_cloud(3000, 1500, 61), coaxial_rings(10, 300), rotor_helices(300, 62)};
   for (const Problem& p : problems) {
     const Points ref = direct(singular, p);
-    for (double tol : {1e-3, 1e-6, 1e-9}) {
+    for (double tol : {1e-2, 1e-3, 1e-6, 1e-9}) {
       TreecodeOptions o;
       o.tolerance = tol;
       o.min_far_size = 0;
