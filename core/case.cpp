@@ -744,6 +744,8 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       Reader f(*ft, "solver.fmm", ctx, line_of(*ft));
       c.fmm_tolerance = f.number("tolerance", 1e-6, [](double v) { return v >= 1e-14 && v <= 0.1; },
                                  "a relative tolerance in [1e-14, 0.1]");
+      c.fmm_wake_tolerance = f.optional_number("wake_tolerance", [](double v) { return v >= 1e-14 && v <= 0.1; },
+                                               "a relative tolerance in [1e-14, 0.1]");
       if (ft->get("order")) c.fmm_order = static_cast<int>(f.integer("order", 8, 0, 24));
       else f.find("order");
       c.fmm_theta = f.optional_number("theta", [](double v) { return v > 0 && v < 1; }, "an opening angle in (0, 1)");

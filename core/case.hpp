@@ -71,6 +71,7 @@ struct CaseSpec {
   LatticePlacement lattice = LatticePlacement::QuarterChord;
   std::string evaluator = "auto";        ///< solver.evaluator: "direct", "treecode", "fmm" or "auto"
   double fmm_tolerance = 1e-6;           ///< solver.fmm.tolerance (relative L2 vs direct)
+  std::optional<double> fmm_wake_tolerance;  ///< solver.fmm.wake_tolerance (default: fmm_tolerance)
   std::optional<int> fmm_order;          ///< solver.fmm.order (default: from the tolerance)
   std::optional<double> fmm_theta;       ///< solver.fmm.theta
   std::optional<int> fmm_leaf_size;      ///< solver.fmm.leaf_size
@@ -103,6 +104,8 @@ struct CaseSpec {
   std::vector<SurfaceSpec> surfaces;
 
   /// d(rc²)/dt of the wake cores (core_growth_rate() of ν and δ with "diffusion", else 0).
+  /// The tolerance of the wake-node velocities (wake convection): wake_tolerance, else tolerance.
+  double wake_tolerance() const { return fmm_wake_tolerance.value_or(fmm_tolerance); }
   double wake_core_growth_rate() const {
     return core_growth == "diffusion" && kinematic_viscosity ? core_growth_rate(*kinematic_viscosity, core_growth_factor)
                                                               : 0.0;

@@ -72,6 +72,30 @@ std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
   return a;
 }
 
+// The segments' midpoints (into mid) and their (Morton key, index) pairs in increasing order, the
+// keys taken within the midpoints' bounding cube.
+std::vector<Keyed> sorted_midpoint_keys(const Segments& s, Points& mid) {
+  const size_t n = s.size();
+  mid.resize(3, static_cast<Eigen::Index>(n));
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i)
+    mid.col(static_cast<Eigen::Index>(i)) = 0.5 * Vec3(s.ax[i] + s.bx[i], s.ay[i] + s.by[i], s.az[i] + s.bz[i]);
+  Vec3 lo;
+  double side;
+  bounding_cube(mid, lo, side);
+  std::vector<uint64_t> keys(n);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) keys[i] = morton_key(mid.col(static_cast<Eigen::Index>(i)), lo, side);
+  return sort_by_key(keys);
+}
+
+// The end of the run of keys[b…e) that share keys[b]'s octant at `shift` (the keys of one cell
+// agree above it, so key >> shift is non-decreasing there).
+int octant_end(const uint64_t* keys, int b, int e, int shift) {
+  const uint64_t oct = keys[b] >> shift;
+  return static_cast<int>(std::partition_point(keys + b, keys + e, [&](uint64_t k) { return k >> shift == oct; }) - keys);
+}
+
 Segments point_segments(const Points& p) {
   Segments s;
   s.resize(static_cast<size_t>(p.cols()));
@@ -114,17 +138,8 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
     return;
   }
 
-  Points mid(3, static_cast<Eigen::Index>(n));
-  for (size_t i = 0; i < n; ++i)
-    mid.col(static_cast<Eigen::Index>(i)) =
-        0.5 * Vec3(s.ax[i] + s.bx[i], s.ay[i] + s.by[i], s.az[i] + s.bz[i]);
-  Vec3 lo;
-  double side;
-  bounding_cube(mid, lo, side);
-  std::vector<uint64_t> keys(n);
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) keys[i] = morton_key(mid.col(static_cast<Eigen::Index>(i)), lo, side);
-  const std::vector<Keyed> sorted = sort_by_key(keys);
+  Points mid;
+  const std::vector<Keyed> sorted = sorted_midpoint_keys(s, mid);
 
   order_.resize(n);
   sorted_.resize(n);
@@ -154,9 +169,7 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
     int b = cells_[c].begin;
     const int e = cells_[c].end;
     while (b < e) {
-      const uint64_t oct = sorted_keys[static_cast<size_t>(b)] >> shift & 7u;
-      int k = b;
-      while (k < e && (sorted_keys[static_cast<size_t>(k)] >> shift & 7u) == oct) ++k;
+      const int k = octant_end(sorted_keys.data(), b, e, shift);
       OctreeCell child;
       child.begin = b;
       child.end = k;
@@ -204,18 +217,20 @@ double segment_length(const Segments& s, size_t i) {
 
 long split_long_segments(const Segments& in, double max_length, Segments& out) {
   const size_t n = in.size();
-  std::vector<int> pieces(n, 1);
-  size_t total = 0;
+  std::vector<size_t> first(n + 1, 0);  // first piece of segment i; first[n] = the total
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     const double len = segment_length(in, i);
-    if (max_length > 0 && len > max_length) pieces[i] = static_cast<int>(std::min(1e6, std::ceil(len / max_length)));
-    total += static_cast<size_t>(pieces[i]);
+    first[i + 1] = max_length > 0 && len > max_length ? static_cast<size_t>(std::min(1e6, std::ceil(len / max_length))) : 1;
   }
+  for (size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  const size_t total = first[n];
   out.resize(total);
-  size_t k = 0;
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    const int m = pieces[i];
+    const int m = static_cast<int>(first[i + 1] - first[i]);
     const Vec3 a(in.ax[i], in.ay[i], in.az[i]), b(in.bx[i], in.by[i], in.bz[i]);
+    size_t k = first[i];
     for (int j = 0; j < m; ++j, ++k) {
       const Vec3 p = j == 0 ? a : a + (b - a) * (static_cast<double>(j) / m);
       const Vec3 q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
@@ -245,6 +260,45 @@ double median_leaf_extent(const Octree& tree) {
   return *mid;
 }
 
+double median_leaf_extent(const Segments& s, int leaf_size) {
+  if (leaf_size < 1) throw std::invalid_argument("median_leaf_extent: leaf_size must be at least 1");
+  const size_t n = s.size();
+  if (n == 0) return 0;
+  Points mid;
+  const std::vector<Keyed> sorted = sorted_midpoint_keys(s, mid);
+  std::vector<uint64_t> keys(n);
+  for (size_t i = 0; i < n; ++i) keys[i] = sorted[i].key;
+  // The Octree's splitting rule, depth first: only the leaves' ranges are needed.
+  struct Range {
+    int begin, end, level;
+  };
+  std::vector<Range> stack{{0, static_cast<int>(n), 0}};
+  std::vector<double> extent;
+  while (!stack.empty()) {
+    const Range r = stack.back();
+    stack.pop_back();
+    if (r.end - r.begin > leaf_size && r.level < kMaxLevel) {
+      const int shift = 3 * (kBits - 1 - r.level);
+      for (int b = r.begin; b < r.end;) {
+        const int k = octant_end(keys.data(), b, r.end, shift);
+        stack.push_back({b, k, r.level + 1});
+        b = k;
+      }
+      continue;
+    }
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (int i = r.begin; i < r.end; ++i) {
+      const Vec3 m = mid.col(sorted[static_cast<size_t>(i)].index);
+      lo = lo.cwiseMin(m);
+      hi = hi.cwiseMax(m);
+    }
+    extent.push_back((hi - lo).norm());
+  }
+  const auto at = extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2);
+  std::nth_element(extent.begin(), at, extent.end());
+  return *at;
+}
+
 double longest_segment(const Segments& s) {
   double longest = 0;
   for (size_t i = 0; i < s.size(); ++i) longest = std::max(longest, segment_length(s, i));
@@ -252,11 +306,10 @@ double longest_segment(const Segments& s) {
 }
 
 Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces) {
-  Octree tree(segments, leaf_size);
   if (pieces) *pieces = 0;
-  if (split_factor <= 0) return tree;
-  const double length = split_factor * median_leaf_extent(tree);
-  if (!(length > 0) || longest_segment(segments) <= length) return tree;
+  if (split_factor <= 0) return Octree(segments, leaf_size);
+  const double length = split_factor * median_leaf_extent(segments, leaf_size);
+  if (!(length > 0) || longest_segment(segments) <= length) return Octree(segments, leaf_size);
   Segments cut;
   const long added = split_long_segments(segments, length, cut);
   if (pieces) *pieces = added;

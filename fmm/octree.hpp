@@ -86,6 +86,10 @@ long split_long_segments(const Segments& in, double max_length, Segments& out);
 /// The median over the leaves of `tree` of the diagonal of the bounding box of the leaf's segment
 /// midpoints: the size a leaf would have if its segments were points (0 for an empty tree).
 double median_leaf_extent(const Octree& tree);
+/// The same value for Octree(segments, leaf_size) without building it (no copy of the segments
+/// into tree order, no cell geometry): the fast evaluators' source_tree() needs only this number
+/// from the unsplit tree.
+double median_leaf_extent(const Segments& segments, int leaf_size);
 
 /// The length of the longest segment of s.
 double longest_segment(const Segments& s);

@@ -688,6 +688,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     uo.core_growth = c.wake_core_growth_rate();
     uo.evaluator = *evaluator_kind_from_string(c.evaluator);
     uo.tree = tree_options(c);
+    uo.wake_tolerance = c.fmm_wake_tolerance.value_or(0.0);
     uo.verify_every = c.fmm_verify_every;
     uo.convection = c.convection == "euler"                 ? Convection::Euler
                     : c.convection == "predictor-corrector" ? Convection::PredictorCorrector
@@ -736,9 +737,9 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
         report.total = k.total;
         report.groups = k.groups;
         if (n == ts.steps) record_surfaces(st);
-        if (!std::isnan(solver.last_verify_error()) && solver.last_verify_error() > 10 * c.fmm_tolerance)
+        if (!std::isnan(solver.last_verify_error()) && solver.last_verify_error() > 10 * c.wake_tolerance())
           std::fprintf(stderr, "fastwake: warning: step %d: the %s evaluator's measured error %.2e is above 10x its tolerance %.1e\n",
-                       n, c.evaluator.c_str(), solver.last_verify_error(), c.fmm_tolerance);
+                       n, c.evaluator.c_str(), solver.last_verify_error(), c.wake_tolerance());
         if (!opt.quiet) {
           const auto now = std::chrono::steady_clock::now();
           const double el = std::chrono::duration<double>(now - start).count();
@@ -796,9 +797,17 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
                       {"verify_max_rel_l2", solver.max_verify_error()}};
     }
     if (const auto* a = dynamic_cast<const AutoEvaluator*>(&solver.evaluator())) {
-      extra_verify["auto_direct_evaluations"] = a->direct_calls();
-      extra_verify["auto_fmm_evaluations"] = a->fmm_calls();
-      extra_verify["auto_fmm_fallbacks"] = a->fmm_fallbacks();
+      // Every call of both evaluators when the wake nodes have their own (solver.fmm.wake_tolerance).
+      long direct = a->direct_calls(), fmm = a->fmm_calls(), fallbacks = a->fmm_fallbacks();
+      const auto* w = dynamic_cast<const AutoEvaluator*>(&solver.wake_evaluator());
+      if (w && w != a) {
+        direct += w->direct_calls();
+        fmm += w->fmm_calls();
+        fallbacks += w->fmm_fallbacks();
+      }
+      extra_verify["auto_direct_evaluations"] = direct;
+      extra_verify["auto_fmm_evaluations"] = fmm;
+      extra_verify["auto_fmm_fallbacks"] = fallbacks;
     }
     extra["wake_segments"] = solver.wake_segments();
     extra["solver"] = {{"lattice", std::string(to_string(c.lattice))},
@@ -862,6 +871,26 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
       extra_evaluator["auto_break_even_interactions"] = auto_break_even_interactions(c.fmm_tolerance);
       extra_evaluator["auto_work_ratio"] = kAutoWorkRatio;
     }
+  }
+  if (c.fmm_wake_tolerance && c.evaluator != "direct" && c.type == SimulationType::Unsteady) {
+    // The wake nodes' own evaluator (UnsteadyOptions::wake_tolerance).
+    TreecodeOptions w = tree_options(c);
+    w.tolerance = c.wake_tolerance();
+    int order = 0;
+    double theta = 0;
+    if (c.evaluator == "treecode") {
+      const TreecodeParameters tp = treecode_parameters(w);
+      order = tp.order;
+      theta = tp.theta;
+    } else {
+      const FmmParameters fp = fmm_parameters(w);
+      order = fp.order;
+      theta = fp.theta;
+    }
+    extra_evaluator["wake_tolerance"] = w.tolerance;
+    extra_evaluator["wake_order"] = order;
+    extra_evaluator["wake_theta"] = theta;
+    if (c.evaluator == "auto") extra_evaluator["wake_auto_break_even_interactions"] = auto_break_even_interactions(w.tolerance);
   }
   if (c.fmm_segment_split && c.evaluator != "direct") extra_evaluator["segment_split"] = *c.fmm_segment_split;
   j["evaluator"] = {{"name", c.evaluator},

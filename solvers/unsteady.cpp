@@ -47,6 +47,12 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
   if (!(opt_.core_growth >= 0)) throw std::invalid_argument("UnsteadySolver: core_growth must be non-negative");
   cores_ = {opt_.rc_bound, opt_.rc_wake, opt_.core_growth, opt_.dt};
   evaluator_ = make_evaluator(opt_.evaluator, opt_.kernel, &opt_.tree);
+  if (!(opt_.wake_tolerance >= 0)) throw std::invalid_argument("UnsteadySolver: wake_tolerance must be non-negative");
+  if (opt_.wake_tolerance > 0 && opt_.wake_tolerance != opt_.tree.tolerance) {
+    TreecodeOptions wake = opt_.tree;
+    wake.tolerance = opt_.wake_tolerance;
+    wake_evaluator_ = make_evaluator(opt_.evaluator, opt_.kernel, &wake);
+  }
   for (const Surface& s : surfaces_) {
     offset_.push_back(nb_);
     // Closed surfaces: rings on the mesh, control points at centroids (no chordwise structure).
@@ -135,7 +141,7 @@ void UnsteadySolver::wake_velocity(Points& u) {
   for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
   G = gather_circulations(system_, bound, wakes_);
   system_.fill_segments(G, cores_, segs_);
-  evaluator_->induced_velocity(segs_, x, u);
+  (wake_evaluator_ ? *wake_evaluator_ : *evaluator_).induced_velocity(segs_, x, u);
   if (verify_now_) verify(x, u);
   u.colwise() += freestream_;
   if (!u.allFinite()) throw NumericalFault(step_ + 1, "wake node velocities became non-finite");

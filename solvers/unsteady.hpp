@@ -34,7 +34,10 @@ struct UnsteadyOptions {
   /// 0 keeps every wake core at rc_wake.
   double core_growth = 0.0;
   EvaluatorKind evaluator = EvaluatorKind::Direct;
-  TreecodeOptions tree;    ///< accuracy of the treecode evaluator
+  TreecodeOptions tree;    ///< accuracy of the fast evaluators (control points, load points, probes)
+  /// > 0: the wake-node velocities (wake convection) are summed at this tolerance by an evaluator
+  /// of their own (tree's other settings); 0: by the one evaluator at tree.tolerance.
+  double wake_tolerance = 0.0;
   Convection convection = Convection::Euler;
   double dt = 0.0;         ///< > 0
   bool free_wake = true;       ///< false: wake nodes move with the free stream only (prescribed wake)
@@ -95,6 +98,8 @@ class UnsteadySolver {
   int verifications() const { return verifications_; }
   /// The case's evaluator (for its statistics, e.g. AutoEvaluator's choices).
   const VelocityEvaluator& evaluator() const { return *evaluator_; }
+  /// The evaluator of the wake-node velocities: evaluator() unless wake_tolerance gave one of its own.
+  const VelocityEvaluator& wake_evaluator() const { return wake_evaluator_ ? *wake_evaluator_ : *evaluator_; }
   const PhaseTimes& times() const { return times_; }
   PhaseTimes& times() { return times_; }
   const UnsteadyOptions& options() const { return opt_; }
@@ -119,6 +124,7 @@ class UnsteadySolver {
   UnsteadyOptions opt_;
   ReferenceValues ref_;
   std::unique_ptr<VelocityEvaluator> evaluator_;
+  std::unique_ptr<VelocityEvaluator> wake_evaluator_;  ///< set when wake_tolerance differs from tree.tolerance
   CoreRadii cores_;
 
   std::vector<Lattice> body_lattices_, lattices_;

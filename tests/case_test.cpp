@@ -435,6 +435,15 @@ TEST_F(CaseFile, EvaluatorChoicesAndTheirAccuracyTable) {
   const std::string split = error_of(write("split2.toml", kWing + "[solver.fmm]\nsegment_split = 0.1\n"));
   EXPECT_HAS(split, "'solver.fmm.segment_split'");
   EXPECT_HAS(split, "0 (off) or a factor in [0.5, 1e6]");
+  // The wake nodes' tolerance: the surface's unless set.
+  EXPECT_FALSE(c.fmm_wake_tolerance.has_value());
+  EXPECT_EQ(c.wake_tolerance(), 1e-9);
+  const CaseSpec w = read_case(write("wtol.toml", kWing + "[solver.fmm]\ntolerance = 1e-4\nwake_tolerance = 1e-2\n"));
+  EXPECT_EQ(w.fmm_tolerance, 1e-4);
+  EXPECT_EQ(w.wake_tolerance(), 1e-2);
+  const std::string wt = error_of(write("wtol2.toml", kWing + "[solver.fmm]\nwake_tolerance = 0.5\n"));
+  EXPECT_HAS(wt, "'solver.fmm.wake_tolerance'");
+  EXPECT_HAS(wt, "a relative tolerance in [1e-14, 0.1]");
 }
 
 // --- missing keys, malformed and missing files -------------------------------------------------------

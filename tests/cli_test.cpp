@@ -460,6 +460,24 @@ TEST_F(Cli, UnsteadyRunReportsTimingWakeSizeAndRotorCoefficients) {
   EXPECT_HAS(span, "rotor.blade1,");
 }
 
+// solver.fmm.wake_tolerance reaches summary.json with the order it picks, and the error watch on
+// the wake nodes measures an error below it.
+TEST_F(Cli, WakeToleranceIsReportedAndMet) {
+  const fs::path out = dir_ / "wtol";
+  const std::string ct = (fs::path(FASTWAKE_SOURCE_DIR) / "cases/caradonna-tung/collective-8.toml").string();
+  const Result r = fastwake("run " + quote(ct) + " --out " + quote(out) +
+                            " --set simulation.revolutions=1 --set surface.0.spanwise_panels=5"
+                            " --set surface.0.chordwise_panels=2 --set output.vtk=false --set solver.evaluator=fmm"
+                            " --set solver.fmm.wake_tolerance=1e-2 --set solver.fmm.verify_every=6");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_DOUBLE_EQ(j["evaluator"]["tolerance"].get<double>(), 1e-6);
+  EXPECT_DOUBLE_EQ(j["evaluator"]["wake_tolerance"].get<double>(), 1e-2);
+  EXPECT_EQ(j["evaluator"]["wake_order"], 2);  // kLowestOrder at θ = 0.5
+  EXPECT_EQ(j["evaluator"]["verify_count"], 6);
+  EXPECT_LT(j["evaluator"]["verify_max_rel_l2"].get<double>(), 1e-2);
+}
+
 // The shipped core-growth case: summary.json reports the growth, and the wake VTK files carry each
 // ring's core radius, sqrt(rc0² + 4·α·δ·ν·τ) at the age τ = (r + 1/2)·dt of its trailing sides.
 TEST_F(Cli, CoreGrowthCaseReportsTheRateAndWritesWakeCoreRadii) {

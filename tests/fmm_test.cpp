@@ -454,6 +454,21 @@ TEST(SegmentSplit, PiecesSumToTheSegmentForEveryCoreModel) {
   }
 }
 
+// source_tree() takes the split length from the unsplit tree's median leaf extent without building
+// that tree: the same number, bit for bit, as the tree gives, for several leaf sizes.
+TEST(SegmentSplit, MedianLeafExtentWithoutTheTreeIsTheTreesValue) {
+  for (const Problem& p : {stretched_cloud(3000, 10, 5), rotor_helices(300, 6), random_cloud(2500, 10, 7)}) {
+    for (int leaf : {1, 8, 48, 5000}) {
+      const double from_tree = median_leaf_extent(Octree(p.segments, leaf));
+      EXPECT_EQ(median_leaf_extent(p.segments, leaf), from_tree) << p.segments.size() << " segments, leaf " << leaf;
+      if (leaf > 1 && leaf < 1000) {  // one midpoint per leaf has no extent
+        EXPECT_GT(from_tree, 0.0);
+      }
+    }
+  }
+  EXPECT_EQ(median_leaf_extent(Segments{}, 8), 0.0);
+}
+
 // On long segments the split keeps the FMM within its tolerance; it is off by default, and where no
 // segment is long (the helices) it changes nothing. (On this small, dense cloud it adds work: the
 // printed counts; bench/README.md has the wake where it pays.)

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/generators.hpp"
+#include "fmm/treecode.hpp"
 #include "solvers/run.hpp"
 #include "solvers/steady.hpp"
 #include "solvers/unsteady.hpp"
@@ -321,6 +322,41 @@ TEST(Unsteady, ErrorWatchMeasuresTheFastEvaluatorAgainstDirectSummation) {
   const double tz = u.surface_load(0).force.z() + u.surface_load(1).force.z();
   const double dz = d.surface_load(0).force.z() + d.surface_load(1).force.z();
   EXPECT_NEAR(tz, dz, 1e-5 * std::abs(dz));
+}
+
+// solver.fmm.wake_tolerance: the wake nodes get an evaluator of their own at the looser tolerance,
+// the control and load points keep the tight one. The error watch (on wake nodes) sees the loose
+// evaluator's error: above what 1e-6 gives (the previous test: below 1e-6), below its own 1e-2.
+TEST(Unsteady, WakeToleranceSetsTheWakeNodesEvaluatorOnly) {
+  RotorParams rp;
+  rp.chordwise_panels = 2;
+  rp.spanwise_panels = 6;
+  FrameMotion hub;
+  hub.omega_body = Vec3(0, 0, 20.0);
+  UnsteadyOptions o;
+  o.dt = 10.0 * kPi / 180.0 / 20.0;
+  o.rc_bound = o.rc_wake = 0.005;
+  o.evaluator = EvaluatorKind::Treecode;
+  o.tree.tolerance = 1e-6;
+  o.wake_tolerance = 1e-2;
+  o.verify_every = 4;
+  ReferenceValues ref;
+  UnsteadySolver u(make_rotor(rp, "r", "r"), {FrameChain{{hub}}, FrameChain{{hub}}}, Vec3::Zero(), o, ref);
+  const auto* surface = dynamic_cast<const TreecodeEvaluator*>(&u.evaluator());
+  const auto* wake = dynamic_cast<const TreecodeEvaluator*>(&u.wake_evaluator());
+  ASSERT_TRUE(surface && wake);
+  ASSERT_NE(surface, wake);
+  EXPECT_EQ(surface->parameters().order, treecode_parameters(TreecodeOptions{1e-6}).order);
+  EXPECT_EQ(wake->parameters().order, treecode_parameters(TreecodeOptions{1e-2}).order);
+  u.initialize();
+  for (int n = 1; n <= 40; ++n) u.advance();
+  EXPECT_EQ(u.verifications(), 10);
+  EXPECT_GT(u.max_verify_error(), 1e-5) << "the wake nodes were not summed at the wake tolerance";
+  EXPECT_LT(u.max_verify_error(), 1e-2);
+  // The same tolerance twice: one evaluator.
+  o.wake_tolerance = o.tree.tolerance;
+  UnsteadySolver same(make_rotor(rp, "r", "r"), {FrameChain{{hub}}, FrameChain{{hub}}}, Vec3::Zero(), o, ref);
+  EXPECT_EQ(&same.evaluator(), &same.wake_evaluator());
 }
 
 }  // namespace
