@@ -56,6 +56,7 @@
 #include <string>
 #include <vector>
 
+#include "core/allocator.hpp"
 #include "fmm/evaluator.hpp"
 #include "fmm/fmm.hpp"
 #include "fmm/treecode.hpp"
@@ -256,6 +257,7 @@ double peak_rss_mb() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fastwake::keep_freed_memory();  // as the fastwake program does
   std::vector<long> sizes;
   std::string geometry = "rotor-wake", json_path;
   double tolerance = 1e-6;

@@ -2,7 +2,7 @@
 // P2M → M2M → M2L → L2L → L2P for one segment against the singular kernel, L2L exactness, the
 // SIMD-batched M2L against single ones, the dual-tree traversal with a pair count (no physics), then
 // the evaluator against DirectEvaluator on random clouds, helical wakes and coaxial rings at
-// tolerances 1e-3, 1e-6, 1e-9, cores and end points, and thread-count independence. Fixed seeds.
+// tolerances 1e-2, 1e-3, 1e-6, 1e-9, cores and end points, and thread-count independence. Fixed seeds.
 #include "fmm/fmm.hpp"
 
 #include <gtest/gtest.h>
