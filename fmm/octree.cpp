@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -46,12 +47,40 @@ struct Keyed {
   bool operator<(const Keyed& o) const { return key != o.key ? key < o.key : index < o.index; }
 };
 
+// Sorts a[0…n) by key, keeping the order of equal keys (a stable LSD radix sort, 11 bits a pass,
+// passes where every key has the same digit skipped); tmp has room for n. Started from index order
+// it gives the (key, index) order of Keyed::operator<. On the 848,532 pieces of the long-wake
+// case's last wake (1 thread, perf samples) the sort took 3.8 % of an FMM evaluation's samples
+// against 5.1 % with std::sort: it is the largest part of the tree build.
+void radix_sort(Keyed* a, Keyed* tmp, size_t n) {
+  constexpr int kDigitBits = 11, kPasses = 6;  // 66 ≥ 63 key bits (8 bits × 8 passes: slower)
+  constexpr size_t kBuckets = size_t{1} << kDigitBits;
+  if (n < 512) {
+    std::sort(a, a + n);
+    return;
+  }
+  std::vector<size_t> count(kBuckets * kPasses, 0);
+  for (size_t i = 0; i < n; ++i)
+    for (int p = 0; p < kPasses; ++p) ++count[static_cast<size_t>(p) * kBuckets + (a[i].key >> (kDigitBits * p) & (kBuckets - 1))];
+  Keyed *from = a, *to = tmp;
+  for (int p = 0; p < kPasses; ++p) {
+    size_t* c = count.data() + static_cast<size_t>(p) * kBuckets;
+    const int shift = kDigitBits * p;
+    if (c[from[0].key >> shift & (kBuckets - 1)] == n) continue;  // one digit for all: order unchanged
+    size_t sum = 0;
+    for (size_t b = 0; b < kBuckets; ++b) sum += std::exchange(c[b], sum);
+    for (size_t i = 0; i < n; ++i) to[c[from[i].key >> shift & (kBuckets - 1)]++] = from[i];
+    std::swap(from, to);
+  }
+  if (from != a) std::copy(from, from + n, a);
+}
+
 // (key, index) pairs in increasing order. The order is total, so the result does not depend on the
-// thread count: chunks are sorted in parallel, then merged pairwise (keys and indices side by side,
-// so the sort reads no other array).
+// thread count: chunks are sorted in parallel (radix_sort), then merged pairwise (keys and indices
+// side by side, so the sort reads no other array).
 std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
   const size_t n = keys.size();
-  std::vector<Keyed> a(n);
+  std::vector<Keyed> a(n), merged(n);
   for (size_t i = 0; i < n; ++i) a[i] = {keys[i], static_cast<int>(i)};
   int parts = 1;
 #ifdef _OPENMP
@@ -61,8 +90,10 @@ std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
   for (int k = 0; k <= parts; ++k) bound[static_cast<size_t>(k)] = n * static_cast<size_t>(k) / static_cast<size_t>(parts);
   auto at = [&](int k) { return a.begin() + static_cast<std::ptrdiff_t>(bound[static_cast<size_t>(std::min(k, parts))]); };
 #pragma omp parallel for schedule(static) if (parts > 1)
-  for (int k = 0; k < parts; ++k) std::sort(at(k), at(k + 1));
-  std::vector<Keyed> merged(parts > 1 ? n : 0);
+  for (int k = 0; k < parts; ++k) {
+    const size_t b = bound[static_cast<size_t>(k)], e = bound[static_cast<size_t>(k) + 1];
+    radix_sort(a.data() + b, merged.data() + b, e - b);
+  }
   for (int width = 1; width < parts; width *= 2) {
     auto out = [&](int k) { return merged.begin() + (at(k) - a.begin()); };
 #pragma omp parallel for schedule(static)
@@ -183,28 +214,81 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
   }
   level_begin_.push_back(static_cast<int>(cells_.size()));
 
-  // Geometry: bounding box of the end points, then the covering radius.
-#pragma omp parallel for schedule(dynamic, 16)
-  for (size_t c = 0; c < cells_.size(); ++c) {
-    OctreeCell& cell = cells_[c];
-    Vec3 bmin = Vec3::Constant(INFINITY), bmax = Vec3::Constant(-INFINITY);
-    double rc_max = 0;
-    for (int i = cell.begin; i < cell.end; ++i) {
+  // Geometry, from the deepest level up. A leaf takes the bounding box of its end points and its
+  // largest core from its segments, an inner cell from its children (min and max: the same values).
+  // The radius is the largest distance from the centre to an end point, found without visiting
+  // every segment below: a subtree whose covering sphere lies strictly inside the radius found so
+  // far holds no end point as far (a margin of 1e-12 covers the rounding of that bound), so the
+  // result is the full scan's, bit for bit (tests/treecode_test.cpp). Deeper subtrees first by
+  // their bound, so the far ones set the radius early.
+  const int nlevels = static_cast<int>(level_begin_.size()) - 1;
+  std::vector<Vec3> box_lo(cells_.size()), box_hi(cells_.size());
+  auto end_points_max = [&](int begin, int end, const Vec3& centre, double r2) {
+    for (int i = begin; i < end; ++i) {
       const auto j = static_cast<size_t>(i);
       const Vec3 a(sorted_.ax[j], sorted_.ay[j], sorted_.az[j]), bb(sorted_.bx[j], sorted_.by[j], sorted_.bz[j]);
-      bmin = bmin.cwiseMin(a).cwiseMin(bb);
-      bmax = bmax.cwiseMax(a).cwiseMax(bb);
-      rc_max = std::max(rc_max, std::abs(sorted_.rc[j]));
+      r2 = std::max({r2, (a - centre).squaredNorm(), (bb - centre).squaredNorm()});
     }
-    cell.centre = 0.5 * (bmin + bmax);
-    double r2 = 0;
-    for (int i = cell.begin; i < cell.end; ++i) {
-      const auto j = static_cast<size_t>(i);
-      const Vec3 a(sorted_.ax[j], sorted_.ay[j], sorted_.az[j]), bb(sorted_.bx[j], sorted_.by[j], sorted_.bz[j]);
-      r2 = std::max({r2, (a - cell.centre).squaredNorm(), (bb - cell.centre).squaredNorm()});
+    return r2;
+  };
+  for (int l = nlevels - 1; l >= 0; --l) {
+#pragma omp parallel
+    {
+      std::vector<std::pair<double, int>> stack, kids;
+#pragma omp for schedule(dynamic, 16)
+      for (int ci = level_begin_[static_cast<size_t>(l)]; ci < level_begin_[static_cast<size_t>(l) + 1]; ++ci) {
+        OctreeCell& cell = cells_[static_cast<size_t>(ci)];
+        Vec3 bmin = Vec3::Constant(INFINITY), bmax = Vec3::Constant(-INFINITY);
+        double rc_max = 0;
+        if (cell.is_leaf()) {
+          for (int i = cell.begin; i < cell.end; ++i) {
+            const auto j = static_cast<size_t>(i);
+            const Vec3 a(sorted_.ax[j], sorted_.ay[j], sorted_.az[j]), bb(sorted_.bx[j], sorted_.by[j], sorted_.bz[j]);
+            bmin = bmin.cwiseMin(a).cwiseMin(bb);
+            bmax = bmax.cwiseMax(a).cwiseMax(bb);
+            rc_max = std::max(rc_max, std::abs(sorted_.rc[j]));
+          }
+        } else {
+          for (int k = cell.first_child; k < cell.first_child + cell.child_count; ++k) {
+            bmin = bmin.cwiseMin(box_lo[static_cast<size_t>(k)]);
+            bmax = bmax.cwiseMax(box_hi[static_cast<size_t>(k)]);
+            rc_max = std::max(rc_max, cells_[static_cast<size_t>(k)].rc_max);
+          }
+        }
+        box_lo[static_cast<size_t>(ci)] = bmin;
+        box_hi[static_cast<size_t>(ci)] = bmax;
+        cell.centre = 0.5 * (bmin + bmax);
+        cell.rc_max = rc_max;
+        double r2 = 0;
+        if (cell.is_leaf()) {
+          r2 = end_points_max(cell.begin, cell.end, cell.centre, 0.0);
+        } else {
+          // Depth-first over the subtree, the largest bound on top of the stack.
+          auto push_children = [&](const OctreeCell& c) {
+            kids.clear();
+            for (int k = c.first_child; k < c.first_child + c.child_count; ++k) {
+              const OctreeCell& ch = cells_[static_cast<size_t>(k)];
+              kids.emplace_back((ch.centre - cell.centre).norm() + ch.radius, k);
+            }
+            std::sort(kids.begin(), kids.end());
+            stack.insert(stack.end(), kids.begin(), kids.end());
+          };
+          stack.clear();
+          push_children(cell);
+          while (!stack.empty()) {
+            const auto [bound, k] = stack.back();
+            stack.pop_back();
+            if (bound * (1 + 1e-12) < std::sqrt(r2)) continue;
+            const OctreeCell& sub = cells_[static_cast<size_t>(k)];
+            if (sub.is_leaf())
+              r2 = end_points_max(sub.begin, sub.end, cell.centre, r2);
+            else
+              push_children(sub);
+          }
+        }
+        cell.radius = std::sqrt(r2);
+      }
     }
-    cell.radius = std::sqrt(r2);
-    cell.rc_max = rc_max;
   }
 }
 

@@ -157,6 +157,69 @@ TEST(Octree, CellsCoverTheirSegmentsAndPartitionTheRange) {
   for (int v : seen) EXPECT_EQ(v, 1);
 }
 
+// morton_order (the trees' sort: a radix sort in parallel chunks, then merges) is the order by
+// (Morton key, index): points on a coarse grid give many equal keys, sizes span the small-input
+// path, one chunk and several (5 threads: an odd number of chunks to merge).
+TEST(Octree, MortonOrderSortsByKeyThenIndex) {
+  const int saved = omp_get_max_threads();
+  std::mt19937 rng(41);
+  std::uniform_int_distribution<int> cell(0, 40);
+  for (int n : {5, 700, 40000, 200001}) {
+    Points p(3, n);
+    for (int i = 0; i < n; ++i) p.col(i) = Vec3(cell(rng), cell(rng), i % 7 == 0 ? 40.0 : cell(rng) * 0.01);
+    const Vec3 lo = p.rowwise().minCoeff();
+    const double side = (p.rowwise().maxCoeff() - lo).maxCoeff() * (1.0 + 1e-12);
+    std::vector<std::pair<uint64_t, int>> ref;
+    for (int i = 0; i < n; ++i) ref.emplace_back(morton_key(p.col(i), lo, side), i);
+    std::sort(ref.begin(), ref.end());
+    for (int threads : {1, 2, 5}) {
+      omp_set_num_threads(threads);
+      const std::vector<int> order = morton_order(p);
+      ASSERT_EQ(order.size(), size_t(n));
+      long wrong = 0;
+      for (int i = 0; i < n; ++i) wrong += order[size_t(i)] != ref[size_t(i)].second;
+      EXPECT_EQ(wrong, 0) << n << " points, " << threads << " threads";
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
+// The cell geometry is built bottom-up with a pruned radius search; it must be the full scan's,
+// bit for bit: centre = the middle of the end points' bounding box, radius = the largest distance
+// from it to an end point, rc_max = the largest core. Random, helical and long-segment sources, a
+// point (target) tree, and leaves of 1 (cells down to the level limit).
+TEST(Octree, CellGeometryIsTheFullScansBitForBit) {
+  Problem long_segments = random_cloud(2000, 400, 29);
+  for (size_t i = 0; i < long_segments.segments.size(); i += 3) long_segments.segments.bx[i] += 0.7;
+  const Octree trees[] = {Octree(random_cloud(3000, 1, 13).segments, 32), Octree(rotor_helices(300, 8).segments, 16),
+                          Octree(long_segments.segments, 8), Octree(long_segments.targets, 4),
+                          Octree(random_cloud(500, 1, 3).segments, 1)};
+  for (const Octree& tree : trees) {
+    const Segments& s = tree.segments();
+    long wrong = 0;
+    for (const OctreeCell& c : tree.cells()) {
+      Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+      double rc = 0;
+      for (int i = c.begin; i < c.end; ++i) {
+        const size_t j = size_t(i);
+        lo = lo.cwiseMin(Vec3(s.ax[j], s.ay[j], s.az[j])).cwiseMin(Vec3(s.bx[j], s.by[j], s.bz[j]));
+        hi = hi.cwiseMax(Vec3(s.ax[j], s.ay[j], s.az[j])).cwiseMax(Vec3(s.bx[j], s.by[j], s.bz[j]));
+        rc = std::max(rc, std::abs(s.rc[j]));
+      }
+      const Vec3 centre = 0.5 * (lo + hi);
+      double r2 = 0;
+      for (int i = c.begin; i < c.end; ++i) {
+        const size_t j = size_t(i);
+        r2 = std::max({r2, (Vec3(s.ax[j], s.ay[j], s.az[j]) - centre).squaredNorm(),
+                       (Vec3(s.bx[j], s.by[j], s.bz[j]) - centre).squaredNorm()});
+      }
+      wrong += !(c.centre == centre && c.radius == std::sqrt(r2) && c.rc_max == rc);
+    }
+    EXPECT_EQ(wrong, 0) << "of " << tree.cells().size() << " cells";
+    EXPECT_GT(tree.levels(), 2);
+  }
+}
+
 // ---- traversal: a counting visitor, no physics -----------------------------------------------
 
 struct CountVisitor {
