@@ -103,9 +103,9 @@ struct CaseSpec {
 
   std::vector<SurfaceSpec> surfaces;
 
-  /// d(rc²)/dt of the wake cores (core_growth_rate() of ν and δ with "diffusion", else 0).
   /// The tolerance of the wake-node velocities (wake convection): wake_tolerance, else tolerance.
   double wake_tolerance() const { return fmm_wake_tolerance.value_or(fmm_tolerance); }
+  /// d(rc²)/dt of the wake cores (core_growth_rate() of ν and δ with "diffusion", else 0).
   double wake_core_growth_rate() const {
     return core_growth == "diffusion" && kinematic_viscosity ? core_growth_rate(*kinematic_viscosity, core_growth_factor)
                                                               : 0.0;

@@ -219,8 +219,8 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
   // The radius is the largest distance from the centre to an end point, found without visiting
   // every segment below: a subtree whose covering sphere lies strictly inside the radius found so
   // far holds no end point as far (a margin of 1e-12 covers the rounding of that bound), so the
-  // result is the full scan's, bit for bit (tests/treecode_test.cpp). Deeper subtrees first by
-  // their bound, so the far ones set the radius early.
+  // result is the full scan's, bit for bit (tests/treecode_test.cpp). The subtree with the largest
+  // bound is searched first, so the far end points set the radius early.
   const int nlevels = static_cast<int>(level_begin_.size()) - 1;
   std::vector<Vec3> box_lo(cells_.size()), box_hi(cells_.size());
   auto end_points_max = [&](int begin, int end, const Vec3& centre, double r2) {

@@ -96,10 +96,11 @@ double longest_segment(const Segments& s);
 
 /// The fast evaluators' source tree. A segment much longer than the leaves are wide makes every
 /// cell holding it as wide as the segment, so nothing near it is ever far (a free wake stretched
-/// over many revolutions has segments longer than the rotor radius). The tree is built over
-/// `segments`; when some segment is longer than split_factor × median_leaf_extent(), it is rebuilt
-/// over the segments cut to that length (split_long_segments: exact to rounding). split_factor = 0
-/// never splits. `pieces` (if given) receives the number of pieces added.
+/// over many revolutions has segments longer than the rotor radius). When some segment is longer
+/// than split_factor × median_leaf_extent(segments, leaf_size) (the leaves of the tree over
+/// `segments`, found without building it), the tree is built over the segments cut to that length
+/// (split_long_segments: exact to rounding), else over `segments`. split_factor = 0 never splits.
+/// `pieces` (if given) receives the number of pieces added.
 Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces = nullptr);
 
 }  // namespace fastwake
