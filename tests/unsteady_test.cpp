@@ -284,20 +284,30 @@ TEST(Unsteady, ControlPointVelocityOfARotorIsOmegaCrossR) {
   EXPECT_GT(u.surface_load(0).force.z() + u.surface_load(1).force.z(), 0.0);
 }
 
-TEST(Unsteady, ErrorWatchMeasuresTheFastEvaluatorAgainstDirectSummation) {
+// The two-blade rotor of the error-watch tests: 2 × 6 panels a blade, 20 rad/s, 10° a step, the
+// treecode at 1e-6, the watch every 4 steps.
+struct WatchedRotor {
   RotorParams rp;
-  rp.chordwise_panels = 2;
-  rp.spanwise_panels = 6;
   FrameMotion hub;
-  hub.omega_body = Vec3(0, 0, 20.0);
   UnsteadyOptions o;
-  o.dt = 10.0 * kPi / 180.0 / 20.0;
-  o.rc_bound = o.rc_wake = 0.005;
-  o.evaluator = EvaluatorKind::Treecode;
-  o.tree.tolerance = 1e-6;
-  o.verify_every = 4;
   ReferenceValues ref;
-  UnsteadySolver u(make_rotor(rp, "r", "r"), {FrameChain{{hub}}, FrameChain{{hub}}}, Vec3::Zero(), o, ref);
+  WatchedRotor() {
+    rp.chordwise_panels = 2;
+    rp.spanwise_panels = 6;
+    hub.omega_body = Vec3(0, 0, 20.0);
+    o.dt = 10.0 * kPi / 180.0 / 20.0;
+    o.rc_bound = o.rc_wake = 0.005;
+    o.evaluator = EvaluatorKind::Treecode;
+    o.tree.tolerance = 1e-6;
+    o.verify_every = 4;
+  }
+  std::vector<Surface> surfaces() const { return make_rotor(rp, "r", "r"); }
+  std::vector<FrameChain> frames() const { return {FrameChain{{hub}}, FrameChain{{hub}}}; }
+};
+
+TEST(Unsteady, ErrorWatchMeasuresTheFastEvaluatorAgainstDirectSummation) {
+  WatchedRotor w;
+  UnsteadySolver u(w.surfaces(), w.frames(), Vec3::Zero(), w.o, w.ref);
   u.initialize();
   int measured = 0;
   for (int n = 1; n <= 40; ++n) {
@@ -314,8 +324,8 @@ TEST(Unsteady, ErrorWatchMeasuresTheFastEvaluatorAgainstDirectSummation) {
   EXPECT_GT(u.max_verify_error(), 0.0) << "the treecode is not exact: the watch sees a non-zero error";
   // The same run with direct summation: thrust agrees closely after 40 steps (a chaotic wake
   // amplifies per-evaluation differences only slowly this early).
-  o.evaluator = EvaluatorKind::Direct;
-  UnsteadySolver d(make_rotor(rp, "r", "r"), {FrameChain{{hub}}, FrameChain{{hub}}}, Vec3::Zero(), o, ref);
+  w.o.evaluator = EvaluatorKind::Direct;
+  UnsteadySolver d(w.surfaces(), w.frames(), Vec3::Zero(), w.o, w.ref);
   d.initialize();
   for (int n = 1; n <= 40; ++n) d.advance();
   EXPECT_EQ(d.verifications(), 0);
@@ -328,20 +338,9 @@ TEST(Unsteady, ErrorWatchMeasuresTheFastEvaluatorAgainstDirectSummation) {
 // the control and load points keep the tight one. The error watch (on wake nodes) sees the loose
 // evaluator's error: above what 1e-6 gives (the previous test: below 1e-6), below its own 1e-2.
 TEST(Unsteady, WakeToleranceSetsTheWakeNodesEvaluatorOnly) {
-  RotorParams rp;
-  rp.chordwise_panels = 2;
-  rp.spanwise_panels = 6;
-  FrameMotion hub;
-  hub.omega_body = Vec3(0, 0, 20.0);
-  UnsteadyOptions o;
-  o.dt = 10.0 * kPi / 180.0 / 20.0;
-  o.rc_bound = o.rc_wake = 0.005;
-  o.evaluator = EvaluatorKind::Treecode;
-  o.tree.tolerance = 1e-6;
-  o.wake_tolerance = 1e-2;
-  o.verify_every = 4;
-  ReferenceValues ref;
-  UnsteadySolver u(make_rotor(rp, "r", "r"), {FrameChain{{hub}}, FrameChain{{hub}}}, Vec3::Zero(), o, ref);
+  WatchedRotor w;
+  w.o.wake_tolerance = 1e-2;
+  UnsteadySolver u(w.surfaces(), w.frames(), Vec3::Zero(), w.o, w.ref);
   const auto* surface = dynamic_cast<const TreecodeEvaluator*>(&u.evaluator());
   const auto* wake = dynamic_cast<const TreecodeEvaluator*>(&u.wake_evaluator());
   ASSERT_TRUE(surface && wake);
@@ -354,8 +353,8 @@ TEST(Unsteady, WakeToleranceSetsTheWakeNodesEvaluatorOnly) {
   EXPECT_GT(u.max_verify_error(), 1e-5) << "the wake nodes were not summed at the wake tolerance";
   EXPECT_LT(u.max_verify_error(), 1e-2);
   // The same tolerance twice: one evaluator.
-  o.wake_tolerance = o.tree.tolerance;
-  UnsteadySolver same(make_rotor(rp, "r", "r"), {FrameChain{{hub}}, FrameChain{{hub}}}, Vec3::Zero(), o, ref);
+  w.o.wake_tolerance = w.o.tree.tolerance;
+  UnsteadySolver same(w.surfaces(), w.frames(), Vec3::Zero(), w.o, w.ref);
   EXPECT_EQ(&same.evaluator(), &same.wake_evaluator());
 }
 
