@@ -259,32 +259,26 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
         box_hi[static_cast<size_t>(ci)] = bmax;
         cell.centre = 0.5 * (bmin + bmax);
         cell.rc_max = rc_max;
+        // Depth-first over the cell's subtree (the cell itself first, never skipped), the largest
+        // bound on top of the stack.
         double r2 = 0;
-        if (cell.is_leaf()) {
-          r2 = end_points_max(cell.begin, cell.end, cell.centre, 0.0);
-        } else {
-          // Depth-first over the subtree, the largest bound on top of the stack.
-          auto push_children = [&](const OctreeCell& c) {
-            kids.clear();
-            for (int k = c.first_child; k < c.first_child + c.child_count; ++k) {
-              const OctreeCell& ch = cells_[static_cast<size_t>(k)];
-              kids.emplace_back((ch.centre - cell.centre).norm() + ch.radius, k);
-            }
-            std::sort(kids.begin(), kids.end());
-            stack.insert(stack.end(), kids.begin(), kids.end());
-          };
-          stack.clear();
-          push_children(cell);
-          while (!stack.empty()) {
-            const auto [bound, k] = stack.back();
-            stack.pop_back();
-            if (bound * (1 + 1e-12) < std::sqrt(r2)) continue;
-            const OctreeCell& sub = cells_[static_cast<size_t>(k)];
-            if (sub.is_leaf())
-              r2 = end_points_max(sub.begin, sub.end, cell.centre, r2);
-            else
-              push_children(sub);
+        stack.assign(1, {INFINITY, ci});
+        while (!stack.empty()) {
+          const auto [bound, k] = stack.back();
+          stack.pop_back();
+          if (bound * (1 + 1e-12) < std::sqrt(r2)) continue;
+          const OctreeCell& sub = cells_[static_cast<size_t>(k)];
+          if (sub.is_leaf()) {
+            r2 = end_points_max(sub.begin, sub.end, cell.centre, r2);
+            continue;
           }
+          kids.clear();
+          for (int c = sub.first_child; c < sub.first_child + sub.child_count; ++c) {
+            const OctreeCell& ch = cells_[static_cast<size_t>(c)];
+            kids.emplace_back((ch.centre - cell.centre).norm() + ch.radius, c);
+          }
+          std::sort(kids.begin(), kids.end());
+          stack.insert(stack.end(), kids.begin(), kids.end());
         }
         cell.radius = std::sqrt(r2);
       }
