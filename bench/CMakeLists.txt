@@ -5,6 +5,7 @@ add_executable(evaluator_sweep evaluator_sweep.cpp)
 target_link_libraries(evaluator_sweep PRIVATE fastwake_fmm nlohmann_json::nlohmann_json fastwake_warnings)
 
 add_executable(fma_peak fma_peak.cpp)
+target_include_directories(fma_peak PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fma_peak PRIVATE benchmark::benchmark OpenMP::OpenMP_CXX fastwake_warnings)
 
 add_executable(operator_benchmark operator_benchmark.cpp)

@@ -10,16 +10,21 @@
 // BM_DirectSingleThread pins one thread, so the parallel speed-up is the ratio of the two in one run.
 // BM_P2pIsa/<isa>/N runs the P2P block kernel itself (fmm/p2p.hpp) on one thread with a given
 // instruction set (0 portable, 1 AVX2, 2 AVX-512; skipped where the CPU lacks it), so the instances
-// can be compared on one machine in one run.
+// can be compared on one machine in one run. BM_DirectVsPeak/<threads> pairs every iteration of
+// direct summation (N = 8,192) with a run of the FMA chains of bench/fma_peak and reports the
+// useful flops' fraction of that peak ("fraction").
 //
 //   direct_benchmark --benchmark_min_time=0.2 --benchmark_repetitions=5
 //                    --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <chrono>
 #include <cstdint>
 #include <random>
 #include <string>
+
+#include "bench/fma_chains.hpp"
 
 #include "fmm/evaluator.hpp"
 #include "fmm/p2p.hpp"
@@ -86,6 +91,55 @@ void run_direct(benchmark::State& state, int threads) {
 void BM_Direct(benchmark::State& state) { run_direct(state, 0); }
 void BM_DirectSingleThread(benchmark::State& state) { run_direct(state, 1); }
 
+// The floor in its own terms: useful flops of direct summation (55 per interaction) as a
+// fraction of the FMA peak, both measured in the same iteration: FMA chains on `threads` threads
+// (≈ 40 ms), then DirectEvaluator on N = 8,192 segments and targets on as many threads. On a
+// shared host the peak itself moves by 20 % within minutes, so pairing them keeps a slow minute
+// from being set against a fast one. Counter `fraction`: the mean of the iterations' quotients.
+void BM_DirectVsPeak(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const int threads = static_cast<int>(state.range(0));
+  if (fastwake::bench::fma_lanes() == 0) {
+    state.SkipWithError("no AVX2/FMA on this CPU");
+    return;
+  }
+  constexpr int64_t n = 8192;
+  constexpr long fma_iters = 20'000'000;
+  constexpr double kUsefulFlops = 55;  // per interaction (the count; bench/README.md)
+  const Problem p = make_problem(n, 20240607u);
+  SegmentKernel kernel;
+  kernel.model = CoreModel::Vatistas;
+  kernel.vatistas_n = 2;
+  DirectEvaluator evaluator(kernel);
+  Points out;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  evaluator.induced_velocity(p.segments, p.targets, out);  // warm-up
+  double sink = 0, fraction = 0, peak = 0, rate = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    sink += fastwake::bench::run_fma_chains(threads, fma_iters);
+    const auto t1 = Clock::now();
+    evaluator.induced_velocity(p.segments, p.targets, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+    const auto t2 = Clock::now();
+    const double flops_per_s = fastwake::bench::fma_chain_flops(threads, fma_iters) /
+                               std::chrono::duration<double>(t1 - t0).count();
+    const double interactions_per_s = static_cast<double>(n * n) / std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+    fraction += kUsefulFlops * interactions_per_s / flops_per_s;
+    peak += flops_per_s * 1e-9;
+    rate += interactions_per_s;
+  }
+  omp_set_num_threads(saved);
+  benchmark::DoNotOptimize(sink);
+  state.counters["fraction"] = benchmark::Counter(fraction, benchmark::Counter::kAvgIterations);
+  state.counters["peak_GFLOPs"] = benchmark::Counter(peak, benchmark::Counter::kAvgIterations);
+  state.counters["interactions_per_s"] = benchmark::Counter(rate, benchmark::Counter::kAvgIterations);
+  state.counters["threads"] = threads;
+}
+
 void BM_P2pIsa(benchmark::State& state) {
   const auto isa = static_cast<fastwake::SimdIsa>(state.range(0));
   if (!fastwake::p2p_isa_available(isa)) {
@@ -128,6 +182,7 @@ BENCHMARK(BM_DirectSingleThread)
     ->Arg(8192)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DirectVsPeak)->Arg(1)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_P2pIsa)->ArgsProduct({{0, 1, 2}, {4096}})->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
