@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace fastwake {
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define FASTWAKE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define FASTWAKE_ALWAYS_INLINE inline __attribute__((always_inline))
 #else
 #define FASTWAKE_CLONES
+#define FASTWAKE_ALWAYS_INLINE inline
 #endif
 
 void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weights) {
@@ -306,6 +309,133 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const d
     }
 }
 
+// The M2P's recurrence unrolled degree by degree (evaluate, up to derivative degree kMaxDegree).
+// Within degree n, take the multi-indices row by row, r = n − kx = 0 … n, and in a row by
+// j = kz = 0 … r (the graded order of term_index). Then the six terms a coefficient needs sit at
+// fixed offsets from it:
+//   k − e_x at (n − 1, r, j),  k − e_y at (n − 1, r − 1, j),  k − e_z at (n − 1, r − 1, j − 1),
+//   k − 2e_x at (n − 2, r, j), k − 2e_y at (n − 2, r − 2, j), k − 2e_z at (n − 2, r − 2, j − 2),
+// so each row of coefficients reads six rows of earlier degrees in step. The scratch keeps every
+// row followed by kGap zero rows, so the entries a row runs past (j > r − 1, j > r − 2, j − 1 < 0,
+// j − 2 < 0: absent multi-indices) read zeros; rows that do not exist (kx < 1 or < 2, r < 1 or < 2)
+// read a block of zero rows instead. With n a compile-time constant the compiler unrolls a degree
+// completely: no index tables, fixed offsets, the weights −(2n−1)/n and −(n−1)/n as constants,
+// and 1/|r|² folded into them once per degree, so a coefficient costs six vector operations
+// (plus three for u += b_m Q_m) instead of eight (plus three) and six index loads.
+// Layout, in rows of kTargetBlock: kZeroRows zero rows, kGap zero rows, then the degree blocks.
+namespace unrolled {
+
+constexpr int L = kTargetBlock;
+constexpr int kGap = 2;
+constexpr int kMaxDegree = 12;  // p ≤ 11, i.e. tolerances down to ≈ 1e-7 at the default θ
+constexpr int kZeroRows = kMaxDegree + 1;
+
+constexpr int degree_start(int d) { return kZeroRows + kGap + d * (d + 1) * (d + 2) / 6 + kGap * d * (d + 1) / 2; }
+constexpr int row_start(int r) { return r * (r + 1) / 2 + kGap * r; }
+constexpr int rows(int max_degree) { return degree_start(max_degree + 1); }
+
+// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m.
+template <int n>
+FASTWAKE_ALWAYS_INLINE void degree(double* b, const double* zero, const double* rx, const double* ry,
+                                   const double* rz, const double* inv_r2, const double* Q, double* uu, double* vv,
+                                   double* ww) {
+  constexpr double ca = -(2.0 * n - 1) / n, cb = -(n - 1.0) / n;
+  const double* B1 = b + degree_start(n - 1) * L;
+  const double* B2 = b + degree_start(n - 2) * L;
+  double* Bn = b + degree_start(n) * L;
+  alignas(64) double ax[L], ay[L], az[L], bb[L];
+  for (int t = 0; t < L; ++t) {
+    const double a = ca * inv_r2[t];
+    ax[t] = a * rx[t];
+    ay[t] = a * ry[t];
+    az[t] = a * rz[t];
+    bb[t] = cb * inv_r2[t];
+  }
+  const double* qn = Q + 3 * term_index(n, 0, 0);
+#pragma GCC unroll 16
+  for (int r = 0; r <= n; ++r) {
+    const double* x1 = r <= n - 1 ? B1 + row_start(r) * L : zero;
+    const double* y1 = r >= 1 ? B1 + row_start(r - 1) * L : zero;
+    const double* z1 = r >= 1 ? y1 - L : zero;
+    const double* x2 = r <= n - 2 ? B2 + row_start(r) * L : zero;
+    const double* y2 = r >= 2 ? B2 + row_start(r - 2) * L : zero;
+    const double* z2 = r >= 2 ? y2 - 2 * L : zero;
+    double* out = Bn + row_start(r) * L;
+    const double* q = qn + 3 * (r * (r + 1) / 2);
+#pragma GCC unroll 16
+    for (int j = 0; j <= r; ++j) {
+      const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
+#pragma omp simd
+      for (int t = 0; t < L; ++t) {
+        const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
+        const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
+        out[j * L + t] = bt;
+        uu[t] += bt * qx;
+        vv[t] += bt * qy;
+        ww[t] += bt * qz;
+      }
+    }
+    for (int t = 0; t < kGap * L; ++t) out[(r + 1) * L + t] = 0;
+  }
+}
+
+template <int... i>
+FASTWAKE_ALWAYS_INLINE void degrees(std::integer_sequence<int, i...>, int max_degree, double* b, const double* zero,
+                                    const double* rx, const double* ry, const double* rz, const double* inv_r2,
+                                    const double* Q, double* uu, double* vv, double* ww) {
+  ((i + 2 <= max_degree ? degree<i + 2>(b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww) : void()), ...);
+}
+
+// u += Σ_{1 ≤ |m| ≤ D} b_m(r) Q_m per lane, 1 ≤ D ≤ kMaxDegree; b: rows(D) rows of scratch.
+FASTWAKE_CLONES void m2p(int D, const double* rx_, const double* ry_, const double* rz_, const double* Q, double* b,
+                         double* u, double* v, double* w) {
+  alignas(64) double rx[L], ry[L], rz[L], inv_r2[L], uu[L], vv[L], ww[L];
+  for (int t = 0; t < L; ++t) {
+    rx[t] = rx_[t];
+    ry[t] = ry_[t];
+    rz[t] = rz_[t];
+    inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
+    uu[t] = u[t];
+    vv[t] = v[t];
+    ww[t] = w[t];
+  }
+  const double* zero = b;
+  for (int i = 0; i < (D + 1) * L; ++i) b[i] = 0;                         // rows a row of degree ≤ D reads
+  for (int i = 0; i < kGap * L; ++i) b[(kZeroRows)*L + i] = 0;             // before degree 0
+  double* B0 = b + degree_start(0) * L;                                   // b_0 = 1/|r|
+  for (int t = 0; t < L; ++t) B0[t] = std::sqrt(inv_r2[t]);
+  for (int t = 0; t < kGap * L; ++t) B0[L + t] = 0;
+  double* B1 = b + degree_start(1) * L;  // b_{e_i} = −r_i/|r|³: rows (1,0,0) | (0,1,0) (0,0,1)
+  for (int t = 0; t < L; ++t) {
+    const double s = -B0[t] * inv_r2[t];
+    const double bx = s * rx[t], by = s * ry[t], bz = s * rz[t];
+    B1[t] = bx;
+    B1[row_start(1) * L + t] = by;
+    B1[(row_start(1) + 1) * L + t] = bz;
+    uu[t] += bx * Q[3];
+    vv[t] += bx * Q[4];
+    ww[t] += bx * Q[5];
+    uu[t] += by * Q[6];
+    vv[t] += by * Q[7];
+    ww[t] += by * Q[8];
+    uu[t] += bz * Q[9];
+    vv[t] += bz * Q[10];
+    ww[t] += bz * Q[11];
+  }
+  for (int t = 0; t < kGap * L; ++t) {
+    B1[L + t] = 0;
+    B1[(row_start(1) + 2) * L + t] = 0;
+  }
+  degrees(std::make_integer_sequence<int, kMaxDegree - 1>{}, D, b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww);
+  for (int t = 0; t < L; ++t) {
+    u[t] = uu[t];
+    v[t] = vv[t];
+    w[t] = ww[t];
+  }
+}
+
+}  // namespace unrolled
+
 // U_j += (1/j!) Σ_m D_{m+j} Q̃_m for the lanes' sources, then summed over the lanes in lane order.
 // D: derivative rows (kTargetBlock each), qt: Q̃ rows [3m + component][lane].
 FASTWAKE_CLONES void m2l_pairs(int nl, const int* begin, const int* mi, const int* ni, const double* inv_jfact,
@@ -388,8 +518,14 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
     ry[t] = ty[t] - c.y();
     rz[t] = tz[t] - c.z();
   }
-  const int nd = term_count(std::clamp(order, 0, p_) + 1);
-  taylor_lanes<true>(nd, derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
+  const int degree = std::clamp(order, 0, p_) + 1;
+  if (p_ + 1 <= unrolled::kMaxDegree) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
+  else taylor_lanes<true>(term_count(degree), derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
+}
+
+int SegmentExpansion::evaluate_scratch_size() const {
+  if (p_ + 1 <= unrolled::kMaxDegree) return unrolled::rows(p_ + 1) * kTargetBlock;
+  return (derivative_terms() + 1) * kTargetBlock;
 }
 
 void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,
@@ -452,16 +588,16 @@ Vec3 SegmentExpansion::velocity(const double* M, const Vec3& centre, const Vec3&
 }
 
 std::vector<double> SegmentExpansion::taylor_coefficients(const Vec3& r) const {
-  // Runs the evaluation recurrence with a zero curl form about the origin and reads back lane 0.
-  std::vector<double> Q(static_cast<size_t>(curl_size()), 0.0), b(static_cast<size_t>(evaluate_scratch_size()));
-  double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock], u[kTargetBlock] = {}, v[kTargetBlock] = {},
-      w[kTargetBlock] = {};
+  // Runs the general recurrence (M2L's) for r in every lane and reads back lane 0.
+  const int nd = derivative_terms();
+  std::vector<double> b(static_cast<size_t>(nd + 1) * kTargetBlock);
+  alignas(64) double rx[kTargetBlock], ry[kTargetBlock], rz[kTargetBlock];
   for (int t = 0; t < kTargetBlock; ++t) {
-    tx[t] = r.x();
-    ty[t] = r.y();
-    tz[t] = r.z();
+    rx[t] = r.x();
+    ry[t] = r.y();
+    rz[t] = r.z();
   }
-  evaluate(Q.data(), Vec3::Zero(), tx, ty, tz, b.data(), u, v, w);
+  taylor_lanes<false>(nd, nd, down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b.data());
   std::vector<double> out(static_cast<size_t>(derivative_terms()));
   for (int m = 0; m < derivative_terms(); ++m) out[static_cast<size_t>(m)] = b[static_cast<size_t>(m * kTargetBlock)];
   return out;

@@ -66,9 +66,10 @@ class SegmentExpansion {
   /// Doubles per cell for the moments and for the curl form.
   int moment_size() const { return 3 * moment_terms(); }
   int curl_size() const { return 3 * derivative_terms(); }
-  /// Doubles of scratch for p2m / m2m and for evaluate ((derivative_terms() + 1)·lanes).
+  /// Doubles of scratch for p2m / m2m and for evaluate (≈ 1.5 (derivative_terms())·lanes up to
+  /// p = 11, where the M2P runs unrolled on padded rows; (derivative_terms() + 1)·lanes above).
   int moment_scratch_size() const;
-  int evaluate_scratch_size() const { return (derivative_terms() + 1) * kTargetBlock; }
+  int evaluate_scratch_size() const;
 
   /// Adds to M the moments about `centre` of the segments of `src` (P2M).
   void p2m(const SegmentRange& src, const Vec3& centre, double* M, double* scratch) const;
@@ -102,7 +103,8 @@ class SegmentExpansion {
 
   /// Convenience for tests (allocates): the far-field velocity of moments M about centre at x.
   Vec3 velocity(const double* M, const Vec3& centre, const Vec3& x) const;
-  /// Convenience for tests (allocates): Taylor coefficients b_k = ∂^k(1/|r|)/k!, |k| ≤ p + 1.
+  /// Convenience for tests (allocates): Taylor coefficients b_k = ∂^k(1/|r|)/k!, |k| ≤ p + 1, by the
+  /// general recurrence (the one M2L uses), not by the M2P's unrolled one.
   std::vector<double> taylor_coefficients(const Vec3& r) const;
 
  private:

@@ -67,6 +67,44 @@ TEST(Expansion, TaylorCoefficientsMatchClosedForms) {
   EXPECT_NEAR(b[size_t(term_index(2, 0, 1))], (-15 * x * x * z / std::pow(R, 7) + 3 * z / std::pow(R, 5)) / 2, 1e-14);
 }
 
+// The M2P (evaluate: unrolled per degree on padded rows up to p = 11, the general recurrence above)
+// equals Σ_{1≤|m|≤order+1} b_m Q_m with b from the general recurrence (taylor_coefficients), for
+// random curl forms, every truncation order and a different target in every lane.
+TEST(Expansion, EvaluateSumsTheTaylorCoefficientsAgainstTheCurlForm) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> q(-1.0, 1.0), x(-2.0, 2.0);
+  for (int p : {0, 1, 2, 3, 5, 7, 10, 11, 12, 14}) {
+    const SegmentExpansion e(p);
+    std::vector<double> Q(size_t(e.curl_size()));
+    for (double& v : Q) v = q(rng);
+    std::vector<double> scratch(size_t(e.evaluate_scratch_size()), std::nan(""));  // must not be read unwritten
+    const Vec3 c(0.1, -0.2, 0.3);
+    alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+    for (int t = 0; t < kTargetBlock; ++t) {
+      const Vec3 r = Vec3(x(rng), x(rng), x(rng)).normalized() * (1.5 + 0.3 * t);
+      tx[t] = c.x() + r.x();
+      ty[t] = c.y() + r.y();
+      tz[t] = c.z() + r.z();
+    }
+    for (int order = 0; order <= p; ++order) {
+      alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
+      e.evaluate(Q.data(), c, tx, ty, tz, scratch.data(), u, v, w, order);
+      for (int t = 0; t < kTargetBlock; ++t) {
+        const std::vector<double> b = e.taylor_coefficients(Vec3(tx[t], ty[t], tz[t]) - c);
+        Vec3 ref = Vec3::Zero(), scale = Vec3::Zero();
+        for (int m = 1; m < term_count(order + 1); ++m)
+          for (int d = 0; d < 3; ++d) {
+            ref[d] += b[size_t(m)] * Q[size_t(3 * m + d)];
+            scale[d] += std::abs(b[size_t(m)] * Q[size_t(3 * m + d)]);
+          }
+        EXPECT_LE((Vec3(u[t], v[t], w[t]) - ref).norm(), 1e-14 * scale.norm())
+            << "p=" << p << " order=" << order << " lane " << t << ": " << Vec3(u[t], v[t], w[t]).transpose()
+            << " vs " << ref.transpose();
+      }
+    }
+  }
+}
+
 // One segment about an off-centre point, targets at 5–10 cell radii: the far-field error falls
 // geometrically with the order.
 TEST(Expansion, SingleSegmentErrorFallsGeometricallyWithOrder) {
