@@ -79,7 +79,7 @@ void BM_M2P(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_M2P)->Arg(4)->Arg(6)->Arg(8)->Arg(10)->Arg(12)->Arg(14);
+BENCHMARK(BM_M2P)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Arg(6)->Arg(7)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Arg(12)->Arg(14);
 
 void BM_M2L(benchmark::State& state) {
   const SegmentExpansion e(static_cast<int>(state.range(0)));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <utility>
 
@@ -327,7 +328,11 @@ namespace unrolled {
 
 constexpr int L = kTargetBlock;
 constexpr int kGap = 2;
-constexpr int kMaxDegree = 12;  // p ≤ 11, i.e. tolerances down to ≈ 1e-7 at the default θ
+// Unrolled for p ≤ 9 (tolerances from ≈ 1e-5 up at the default θ). bench/operator_benchmark,
+// alternating binaries on 1 thread: M2P/2…8 1.5–1.9× faster than the indexed recurrence on aligned
+// rows, M2P/9 1.2×, M2P/10 and 11 no faster (≈ 25 KB of unrolled code at p = 10 outgrow the
+// instruction caches), so p ≥ 10 keeps the indexed recurrence.
+constexpr int kMaxDegree = 10;
 constexpr int kZeroRows = kMaxDegree + 1;
 
 constexpr int degree_start(int d) { return kZeroRows + kGap + d * (d + 1) * (d + 2) / 6 + kGap * d * (d + 1) / 2; }
@@ -384,6 +389,14 @@ FASTWAKE_ALWAYS_INLINE void degrees(std::integer_sequence<int, i...>, int max_de
                                     const double* rx, const double* ry, const double* rz, const double* inv_r2,
                                     const double* Q, double* uu, double* vv, double* ww) {
   ((i + 2 <= max_degree ? degree<i + 2>(b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww) : void()), ...);
+}
+
+// The first 64-byte boundary in b (the M2P's scratch has L − 1 doubles to spare): a row per cache
+// line, so no load of a row is split across two lines. The indexed recurrence ran 1.25–1.35× faster
+// on aligned rows than on a std::vector's (M2P/12 and M2P/14 of bench/operator_benchmark).
+inline double* align_rows(double* b) {
+  const auto a = reinterpret_cast<std::uintptr_t>(b);
+  return b + ((64 - a % 64) % 64) / sizeof(double);
 }
 
 // u += Σ_{1 ≤ |m| ≤ D} b_m(r) Q_m per lane, 1 ≤ D ≤ kMaxDegree; b: rows(D) rows of scratch.
@@ -519,13 +532,14 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
     rz[t] = tz[t] - c.z();
   }
   const int degree = std::clamp(order, 0, p_) + 1;
+  b = unrolled::align_rows(b);
   if (p_ + 1 <= unrolled::kMaxDegree) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
   else taylor_lanes<true>(term_count(degree), derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
 }
 
 int SegmentExpansion::evaluate_scratch_size() const {
-  if (p_ + 1 <= unrolled::kMaxDegree) return unrolled::rows(p_ + 1) * kTargetBlock;
-  return (derivative_terms() + 1) * kTargetBlock;
+  if (p_ + 1 <= unrolled::kMaxDegree) return unrolled::rows(p_ + 1) * kTargetBlock + kTargetBlock - 1;
+  return (derivative_terms() + 1) * kTargetBlock + kTargetBlock - 1;
 }
 
 void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,

@@ -66,8 +66,9 @@ class SegmentExpansion {
   /// Doubles per cell for the moments and for the curl form.
   int moment_size() const { return 3 * moment_terms(); }
   int curl_size() const { return 3 * derivative_terms(); }
-  /// Doubles of scratch for p2m / m2m and for evaluate (≈ 1.5 (derivative_terms())·lanes up to
-  /// p = 11, where the M2P runs unrolled on padded rows; (derivative_terms() + 1)·lanes above).
+  /// Doubles of scratch for p2m / m2m and for evaluate (≈ 1.5 derivative_terms()·lanes up to p = 9,
+  /// where the M2P runs unrolled on padded rows; (derivative_terms() + 1)·lanes above; both with
+  /// lanes − 1 to spare for aligning the rows to cache lines).
   int moment_scratch_size() const;
   int evaluate_scratch_size() const;
 
