@@ -34,9 +34,11 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   return p;
 }
 
-double evaluator_work(long near_pairs, long far_terms, long m2l, long shifts, int order, long segments) {
+double evaluator_work(long near_pairs, long m2p, long far_terms, long m2l, long shifts, int order, long segments) {
   const double terms = term_count(order);
-  return static_cast<double>(near_pairs) + kTargetBlock * FmmCosts::m2p_term * static_cast<double>(far_terms) +
+  return static_cast<double>(near_pairs) +
+         kTargetBlock * (FmmCosts::m2p_call(order) * static_cast<double>(m2p) +
+                         FmmCosts::m2p_term(order) * static_cast<double>(far_terms)) +
          FmmCosts::m2l_pair * static_cast<double>(m2l_pair_count(order)) * static_cast<double>(m2l) +
          FmmCosts::p2m_term * terms * static_cast<double>(segments) +
          FmmCosts::shift_term * terms * static_cast<double>(shifts);
@@ -50,7 +52,7 @@ long shift_count(const std::vector<OctreeCell>& cells, const std::vector<int>& s
 }
 
 double fmm_work(const FmmStats& st, int order, long segments) {
-  return evaluator_work(st.near_pairs, st.far_terms, st.m2l, st.shifts, order, segments);
+  return evaluator_work(st.near_pairs, st.m2p, st.far_terms, st.m2l, st.shifts, order, segments);
 }
 
 void build_interaction_lists(const Octree& T, const Octree& S, const FmmParameters& prm, const SegmentKernel& kernel,

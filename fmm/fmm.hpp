@@ -87,19 +87,27 @@ struct FmmStats {
 /// interaction in the same run, 14 Dec 2026, after the two-rsqrt P2P and the leaner M2P
 /// recurrence; before them M2P was 0.58 and M2L 0.33) and the phase timings of
 /// bench/evaluator_sweep:
-///   M2P per term of term_count(p' + 1) and target lane: 0.37 (M2P/4…14: 0.33–0.41);
+///   M2P per target lane, expansion order p, truncated to p': m2p_call + m2p_term · term_count(p' + 1)
+///     (fmm/treecode.hpp): per term 0.16 for p ≤ 8 and 0.25 at p = 9 (the unrolled recurrence,
+///     fmm/expansion.cpp: M2P/4, 7, 8, 9 at 0.15, 0.16, 0.18, 0.25), 0.30 from p = 10 (the indexed
+///     one on aligned rows: M2P/10, 12, 14 at 0.30–0.31); per call 4 (p ≤ 9) and 5.5 (an M2P
+///     truncated to order 0 took 63 ns at p = 3 and 7 and 88–94 ns at p = 10, against 13–19 ns per
+///     P2P source and block in the same runs). Before the unrolled recurrence: 0.37 per term
+///     (0.33–0.41), no per-call cost;
 ///   M2L per (j, m) pair of m2l_pair_count(p): 0.28 (M2L/10, M2L/14 per source cell: 0.285, 0.277);
 ///   P2M per segment and moment term: 2.6 (2.6 µs per segment at p = 12, term_count 455);
 ///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
 struct FmmCosts {
-  static constexpr double m2p_term = 0.37, m2l_pair = 0.28, p2m_term = 2.6, shift_term = 40;
+  static constexpr double m2l_pair = 0.28, p2m_term = 2.6, shift_term = 40;
+  static constexpr double m2p_term(int order) { return m2p_cost_per_term(order); }  // fmm/treecode.hpp
+  static constexpr double m2p_call(int order) { return m2p_cost_per_call(order); }
 };
 
 /// The work of one evaluation in units of one exact (segment, target lane) interaction, from its
-/// counts weighted by FmmCosts: near pairs, Σ term_count(p' + 1) over the M2Ps, M2L operations,
+/// counts weighted by FmmCosts: near pairs, the M2Ps and Σ term_count(p' + 1) over them, M2L operations,
 /// M2M/L2L shifts, and the P2M of `segments` segments at `order`. The treecode counts its own with
 /// m2l = 0 (TreecodeStats::work).
-double evaluator_work(long near_pairs, long far_terms, long m2l, long shifts, int order, long segments);
+double evaluator_work(long near_pairs, long m2p, long far_terms, long m2l, long shifts, int order, long segments);
 /// M2M (or L2L) shifts of a tree whose cells carry an expansion where slot[cell] ≥ 0: the cells
 /// with an expansion whose parent has one.
 long shift_count(const std::vector<OctreeCell>& cells, const std::vector<int>& slot);

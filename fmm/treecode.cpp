@@ -193,7 +193,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   stats_.far_terms = far_terms;
   stats_.traversal_s = seconds_since(t0);
   stats_.shifts = shift_count(cells, slot_);
-  stats_.work = evaluator_work(near_pairs, far_terms, 0, stats_.shifts, params_.order,
+  stats_.work = evaluator_work(near_pairs, far_evaluations, far_terms, 0, stats_.shifts, params_.order,
                                static_cast<long>(tree.segments().size()));
 }
 

@@ -48,18 +48,27 @@ struct TreecodeOptions {
   std::string validate() const;
 };
 
-/// Smallest multipole cell of both fast evaluators, as a fraction of term_count(p + 1) (the default
-/// `min_far_size`). An M2P costs up to 0.37·term_count(p' + 1) exact interactions per target lane
-/// (FmmCosts in fmm/fmm.hpp), less where the order is truncated, so the factor was scanned with the
-/// work count (bench/README.md): 0.35 counts 8–14 % less work than the earlier 0.17 on the rotor
-/// wake at 2e4…3e5 segments and tolerances 1e-3…1e-6 (treecode and FMM), 1.5–3 % less on random
-/// clouds, 10 % less on the free wake (FMM), and 1–2 % more on coaxial rings (with the M2P weight
-/// 0.58 of the time). Re-scanned with 0.37 (FMM): 0.35 stays within 0.3 % of the best of
-/// 0.2–0.35 on the rotor wake (2e4, 1e5; 1e-3, 1e-6) and is the best on the 25-revolution free
-/// wake; a 1e5 random cloud would take 0.2 (4 % less).
-inline constexpr double kMinFarFactor = 0.35;
-/// The default `min_far_size` at expansion order p: kMinFarFactor · term_count(p + 1).
-inline int default_min_far_size(int order) { return static_cast<int>(kMinFarFactor * term_count(order + 1)); }
+/// Cost of one M2P (SegmentExpansion::evaluate for a block of targets) in exact P2P interactions
+/// per target lane, at expansion order p, truncated to p' ≤ p: m2p_cost_per_call(p) +
+/// m2p_cost_per_term(p) · term_count(p' + 1). Measured with bench/operator_benchmark (the runs:
+/// FmmCosts in fmm/fmm.hpp); p ≤ 9 runs the unrolled recurrence.
+inline constexpr double m2p_cost_per_term(int order) { return order <= 8 ? 0.16 : (order == 9 ? 0.25 : 0.30); }
+inline constexpr double m2p_cost_per_call(int order) { return order <= 9 ? 4.0 : 5.5; }
+
+/// Smallest multipole cell of both fast evaluators (the default `min_far_size`): the cost balance.
+/// A cell whose exact sum costs less than its M2P at full order, m2p_cost_per_call(p) +
+/// m2p_cost_per_term(p) · term_count(p + 1) segments (31 at p = 7, 13 at p = 4, 114 at p = 10), is
+/// summed exactly. Scanned with the work count (bench/README.md): with the M2P at 0.37 per term
+/// (before the unrolled recurrence) the balance 0.35 · term_count(p + 1) counted 8–14 % less work
+/// than 0.17· on the rotor wake at 2e4…3e5 segments and tolerances 1e-3…1e-6, 10 % less on the free
+/// wake, and stayed within 0.3 % of the best of 0.2–0.35 ·. With the unrolled recurrence and these
+/// weights, on the rotor wake at 3e5 segments (`evaluator_sweep --sizes 3e5 --min-far-size M`): at
+/// 1e-4 (p = 7) M = 57, 41, 30, 22 counted 0.0252, 0.0226, 0.0218, 0.0224 of direct's work; at 1e-3
+/// (p = 4) 19, 12, 8: 0.0111, 0.0108, 0.0105; at 1e-6 (p = 10) 127, 114, 90: 0.0552, 0.0546,
+/// 0.0539. The rule's 30, 12 and 114 are the best or within 2.5 % of it.
+inline int default_min_far_size(int order) {
+  return static_cast<int>(m2p_cost_per_call(order) + m2p_cost_per_term(order) * term_count(order + 1));
+}
 
 /// The lowest order the tolerance picks (both fast evaluators; an explicit `order` may go lower).
 /// The error model C·θ^(p+1) with C ≈ 0.01 holds from p = 2 on, but at p = 1 C is 0.04–0.1
