@@ -329,9 +329,10 @@ namespace unrolled {
 constexpr int L = kTargetBlock;
 constexpr int kGap = 2;
 // Unrolled for p ≤ 9 (tolerances from ≈ 1e-5 up at the default θ). bench/operator_benchmark,
-// alternating binaries on 1 thread: M2P/2…8 1.5–1.9× faster than the indexed recurrence on aligned
-// rows, M2P/9 1.2×, M2P/10 and 11 no faster (≈ 25 KB of unrolled code at p = 10 outgrow the
-// instruction caches), so p ≥ 10 keeps the indexed recurrence.
+// alternating binaries on 1 thread: M2P/2…8 1.6–2.3× faster than the indexed recurrence on aligned
+// rows, M2P/9 1.2× (before the restrict qualifiers below, which gained another 8–22 %); unrolled
+// through degree 12, M2P/10 and 11 were 9–10 % faster but M2P/9 7 % slower (≈ 25 KB of code), so
+// p ≥ 10 keeps the indexed recurrence.
 constexpr int kMaxDegree = 10;
 constexpr int kZeroRows = kMaxDegree + 1;
 
@@ -339,11 +340,13 @@ constexpr int degree_start(int d) { return kZeroRows + kGap + d * (d + 1) * (d +
 constexpr int row_start(int r) { return r * (r + 1) / 2 + kGap * r; }
 constexpr int rows(int max_degree) { return degree_start(max_degree + 1); }
 
-// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m.
+// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m. The restrict qualifiers tell the
+// compiler what holds here: the rows written are read through neither `zero` nor Q (without them
+// M2P/7 and M2P/9 ran 15–25 % slower).
 template <int n>
-FASTWAKE_ALWAYS_INLINE void degree(double* b, const double* zero, const double* rx, const double* ry,
-                                   const double* rz, const double* inv_r2, const double* Q, double* uu, double* vv,
-                                   double* ww) {
+FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* __restrict zero, const double* rx,
+                                   const double* ry, const double* rz, const double* inv_r2,
+                                   const double* __restrict Q, double* uu, double* vv, double* ww) {
   constexpr double ca = -(2.0 * n - 1) / n, cb = -(n - 1.0) / n;
   const double* B1 = b + degree_start(n - 1) * L;
   const double* B2 = b + degree_start(n - 2) * L;

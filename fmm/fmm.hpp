@@ -93,7 +93,10 @@ struct FmmStats {
 ///     one on aligned rows: M2P/10, 12, 14 at 0.30–0.31); per call 4 (p ≤ 9) and 5.5 (an M2P
 ///     truncated to order 0 took 63 ns at p = 3 and 7 and 88–94 ns at p = 10, against 13–19 ns per
 ///     P2P source and block in the same runs). Before the unrolled recurrence: 0.37 per term
-///     (0.33–0.41), no per-call cost;
+///     (0.33–0.41), no per-call cost. With the restrict qualifiers of the unrolled recurrence the
+///     benchmark gives 0.13 (p = 7) and 0.20 (p = 9) per term; the weights keep the numbers
+///     before them, because in the sweeps the M2P's gains came out smaller than in the benchmark
+///     and M2L grows with the extra multipole cells (bench/README.md);
 ///   M2L per (j, m) pair of m2l_pair_count(p): 0.28 (M2L/10, M2L/14 per source cell: 0.285, 0.277);
 ///   P2M per segment and moment term: 2.6 (2.6 µs per segment at p = 12, term_count 455);
 ///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
