@@ -417,7 +417,7 @@ FASTWAKE_CLONES void m2p(int D, const double* rx_, const double* ry_, const doub
   }
   const double* zero = b;
   for (int i = 0; i < (D + 1) * L; ++i) b[i] = 0;                         // rows a row of degree ≤ D reads
-  for (int i = 0; i < kGap * L; ++i) b[(kZeroRows)*L + i] = 0;             // before degree 0
+  for (int i = 0; i < kGap * L; ++i) b[kZeroRows * L + i] = 0;               // before degree 0
   double* B0 = b + degree_start(0) * L;                                   // b_0 = 1/|r|
   for (int t = 0; t < L; ++t) B0[t] = std::sqrt(inv_r2[t]);
   for (int t = 0; t < kGap * L; ++t) B0[L + t] = 0;
