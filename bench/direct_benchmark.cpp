@@ -59,14 +59,19 @@ Problem make_problem(int64_t n, unsigned seed) {
   return p;
 }
 
+// Direct summation with the default wake kernel (Vatistas n = 2).
+DirectEvaluator wake_kernel_direct() {
+  SegmentKernel kernel;
+  kernel.model = CoreModel::Vatistas;
+  kernel.vatistas_n = 2;
+  return DirectEvaluator(kernel);
+}
+
 // threads = 0: OpenMP's default; otherwise that many threads for the duration of the benchmark.
 void run_direct(benchmark::State& state, int threads) {
   const int64_t n = state.range(0);
   const Problem p = make_problem(n, 20240607u);
-  SegmentKernel kernel;
-  kernel.model = CoreModel::Vatistas;
-  kernel.vatistas_n = 2;
-  DirectEvaluator evaluator(kernel);
+  DirectEvaluator evaluator = wake_kernel_direct();
   Points out;
 
   const int saved = omp_get_max_threads();
@@ -107,10 +112,7 @@ void BM_DirectVsPeak(benchmark::State& state) {
   constexpr long fma_iters = 20'000'000;
   constexpr double kUsefulFlops = 55;  // per interaction (the count; bench/README.md)
   const Problem p = make_problem(n, 20240607u);
-  SegmentKernel kernel;
-  kernel.model = CoreModel::Vatistas;
-  kernel.vatistas_n = 2;
-  DirectEvaluator evaluator(kernel);
+  DirectEvaluator evaluator = wake_kernel_direct();
   Points out;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
