@@ -554,6 +554,22 @@ TreecodeOptions tree_options(const CaseSpec& c) {
   return t;
 }
 
+// What the fast evaluator `evaluator` ("treecode"; "fmm" or "auto") derives from `o`.
+struct ResolvedTree {
+  int order;
+  double theta;
+  int leaf_size;
+  double core_epsilon;
+};
+ResolvedTree resolved_tree(const std::string& evaluator, const TreecodeOptions& o) {
+  if (evaluator == "treecode") {
+    const TreecodeParameters p = treecode_parameters(o);
+    return {p.order, p.theta, p.leaf_size, p.core_epsilon};
+  }
+  const FmmParameters p = fmm_parameters(o);
+  return {p.order, p.theta, p.leaf_size, p.core_epsilon};
+}
+
 std::string fmt_eta(double s) {
   char buf[32];
   if (s >= 3600) std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
@@ -859,14 +875,10 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   j["timing"] = timing;
   j["bound_panels"] = report.bound_panels;
   j["wake_nodes"] = report.wake_nodes;
-  if (c.evaluator == "treecode") {
-    const TreecodeParameters tp = treecode_parameters(tree_options(c));
-    extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", tp.order}, {"theta", tp.theta},
-                       {"leaf_size", tp.leaf_size}, {"core_epsilon", tp.core_epsilon}};
-  } else if (c.evaluator == "fmm" || c.evaluator == "auto") {
-    const FmmParameters fp = fmm_parameters(tree_options(c));
-    extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", fp.order}, {"theta", fp.theta},
-                       {"leaf_size", fp.leaf_size}, {"core_epsilon", fp.core_epsilon}};
+  if (c.evaluator == "treecode" || c.evaluator == "fmm" || c.evaluator == "auto") {
+    const ResolvedTree r = resolved_tree(c.evaluator, tree_options(c));
+    extra_evaluator = {{"tolerance", c.fmm_tolerance}, {"order", r.order}, {"theta", r.theta},
+                       {"leaf_size", r.leaf_size}, {"core_epsilon", r.core_epsilon}};
     if (c.evaluator == "auto") {
       extra_evaluator["auto_break_even_interactions"] = auto_break_even_interactions(c.fmm_tolerance);
       extra_evaluator["auto_work_ratio"] = kAutoWorkRatio;
@@ -876,20 +888,10 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
     // The wake nodes' own evaluator (UnsteadyOptions::wake_tolerance).
     TreecodeOptions w = tree_options(c);
     w.tolerance = c.wake_tolerance();
-    int order = 0;
-    double theta = 0;
-    if (c.evaluator == "treecode") {
-      const TreecodeParameters tp = treecode_parameters(w);
-      order = tp.order;
-      theta = tp.theta;
-    } else {
-      const FmmParameters fp = fmm_parameters(w);
-      order = fp.order;
-      theta = fp.theta;
-    }
+    const ResolvedTree r = resolved_tree(c.evaluator, w);
     extra_evaluator["wake_tolerance"] = w.tolerance;
-    extra_evaluator["wake_order"] = order;
-    extra_evaluator["wake_theta"] = theta;
+    extra_evaluator["wake_order"] = r.order;
+    extra_evaluator["wake_theta"] = r.theta;
     if (c.evaluator == "auto") extra_evaluator["wake_auto_break_even_interactions"] = auto_break_even_interactions(w.tolerance);
   }
   if (c.fmm_segment_split && c.evaluator != "direct") extra_evaluator["segment_split"] = *c.fmm_segment_split;
