@@ -4,6 +4,7 @@
 // random clouds, a two-bladed helical tip-vortex wake and coaxial rings, near-field exactness in
 // cores and at end points, and thread-count independence. Fixed seeds throughout.
 #include "fmm/treecode.hpp"
+#include "fmm/p2p.hpp"
 
 #include "fast_evaluator_problems.hpp"
 
@@ -15,6 +16,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fastwake {
@@ -305,6 +307,46 @@ TEST(Traversal, EveryTargetSeesEverySourceExactlyOnce) {
   EXPECT_GT(vis.far_cells, 0);
   EXPECT_GT(vis.near_cells, 0);
   EXPECT_LE(stack.capacity(), stack_capacity(tree)) << "the walk outgrew its reserved stack";
+}
+
+// The visitor's near ranges: one that starts where the gathered one ends extends it, so the walk
+// of sibling leaves becomes one long P2P range. The sources are then summed in the same order as
+// range by range, so the sums must be bit for bit those of one p2p_block call per range, and the
+// pair count must not change.
+TEST(Traversal, AdjacentNearRangesMergeWithoutChangingTheSums) {
+  const Problem p = random_cloud(900, kTargetBlock, 23);
+  const Octree tree(p.segments, 16);
+  const SegmentKernel kernel;
+  const SegmentExpansion expansion(4);
+  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
+  for (int t = 0; t < kTargetBlock; ++t) {
+    tx[t] = p.targets(0, t);
+    ty[t] = p.targets(1, t);
+    tz[t] = p.targets(2, t);
+  }
+  const std::vector<std::pair<int, int>> ranges = {{0, 100}, {100, 250}, {250, 251}, {300, 400},
+                                                   {400, 900}, {120, 130}, {130, 140}};
+  alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
+  std::vector<double> scratch(static_cast<size_t>(expansion.evaluate_scratch_size()));
+  VelocityVisitor vis{tree, expansion, kernel, nullptr, nullptr, tx, ty, tz, scratch.data(), u, v, w};
+  long pairs = 0;
+  for (const auto& [b, e] : ranges) {
+    vis.near_range(b, e);
+    pairs += static_cast<long>(e - b) * kTargetBlock;
+  }
+  EXPECT_EQ(vis.near_count, 3) << "[0, 251), [300, 900) and [120, 140)";
+  EXPECT_EQ(vis.near_pairs, pairs);
+  vis.flush();
+
+  alignas(64) double ru[kTargetBlock] = {}, rv[kTargetBlock] = {}, rw[kTargetBlock] = {};
+  for (const auto& [b, e] : ranges)
+    p2p_block(kernel, SegmentRange::of(tree.segments(), size_t(b), size_t(e)), tx, ty, tz, ru, rv, rw);
+  for (int t = 0; t < kTargetBlock; ++t) {
+    EXPECT_EQ(u[t], ru[t]) << "lane " << t;
+    EXPECT_EQ(v[t], rv[t]) << "lane " << t;
+    EXPECT_EQ(w[t], rw[t]) << "lane " << t;
+  }
+  EXPECT_NE(ru[0], 0.0);
 }
 
 TEST(Traversal, TargetBlocksCoverEveryTargetOnceInsideTheirSpheres) {
