@@ -46,12 +46,15 @@ struct TreecodeOptions;  // fmm/treecode.hpp
 /// "auto" (AutoEvaluator, fmm/fmm.hpp): direct summation below this many interactions
 /// (segments × targets) per evaluation; above, the FMM while it counts less work than direct.
 /// The FMM's cost per interaction grows as the tolerance tightens, so the break-even does too.
-/// Measured by the work count on the rotor-wake sweep (bench/README.md): the FMM counts 0.8 ×
-/// direct summation's work at about 5e3 × 2.6e3 segments × targets (1.3e7 interactions) at
-/// tolerance 1e-3, 1e4 × 5e3 (5e7) at 1e-4, 1.9e4 × 1e4 (2e8) at 1e-6 and 4.5e4 × 2.3e4 (1.1e9)
-/// at 1e-9; 2e8 · (tolerance / 1e-6)^(−0.3) follows these within 2× and errs towards direct
-/// summation (exact) at the ends.
-inline double auto_break_even_interactions(double tolerance) { return 2e8 * std::pow(tolerance / 1e-6, -0.3); }
+/// Timed on the rotor-wake sweep, direct and FMM in the same run, 2 threads, AVX-512, two or three
+/// runs (bench/README.md "Break-even of auto"): the FMM becomes faster than direct summation at
+/// ≈ 6e5 interactions at tolerance 1e-2, 1.5e6 at 1e-3, 1e7 at 1e-4, 1.2e8 at 1e-6 and 1e9 at
+/// 1e-9. 1.2e8 · (tolerance / 1e-6)^(−0.55) from 1e-6 up and 1.2e8 · (tolerance / 1e-6)^(−0.3)
+/// below give 0.95–1.8× these, the larger factors on the side of direct summation (exact). Where
+/// the P2P kernel is slower (AVX2) the FMM wins earlier, so there the rule errs towards direct.
+inline double auto_break_even_interactions(double tolerance) {
+  return 1.2e8 * std::pow(tolerance / 1e-6, tolerance >= 1e-6 ? -0.55 : -0.3);
+}
 
 /// The evaluator of `kind` with the shared kernel; `tree` holds the fast evaluators' accuracy
 /// options (nullptr: defaults, relative tolerance 1e-6).

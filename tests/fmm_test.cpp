@@ -328,6 +328,14 @@ TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
   // is a fraction of direct summation's), direct summation at 1e-6.
   EXPECT_GT(auto_break_even_interactions(1e-6), 4 * auto_break_even_interactions(1e-3));
   EXPECT_GT(auto_break_even_interactions(1e-9), 4 * auto_break_even_interactions(1e-6));
+  // The measured crossings (interactions where the FMM becomes faster than direct summation on the
+  // rotor-wake sweep, bench/README.md "Break-even of auto"): the rule sits at or above each, on the
+  // exact side, and within 2×, so that the FMM's gain is not given away.
+  const std::pair<double, double> crossings[] = {{1e-2, 6e5}, {1e-3, 1.5e6}, {1e-4, 1e7}, {1e-6, 1.2e8}, {1e-9, 1e9}};
+  for (const auto& [tol, measured] : crossings) {
+    EXPECT_GE(auto_break_even_interactions(tol), 0.9 * measured) << "tolerance " << tol;
+    EXPECT_LE(auto_break_even_interactions(tol), 2.0 * measured) << "tolerance " << tol;
+  }
   cloud(8000, 4000, s, t);
   AutoEvaluator loose(k, TreecodeOptions{1e-3}), tight(k, TreecodeOptions{1e-6});
   loose.induced_velocity(s, t, va);
