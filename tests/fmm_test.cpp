@@ -329,8 +329,9 @@ TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
   EXPECT_GT(auto_break_even_interactions(1e-6), 4 * auto_break_even_interactions(1e-3));
   EXPECT_GT(auto_break_even_interactions(1e-9), 4 * auto_break_even_interactions(1e-6));
   // The measured crossings (interactions where the FMM becomes faster than direct summation on the
-  // rotor-wake sweep, bench/README.md "Break-even of auto"): the rule sits at or above each, on the
-  // exact side, and within 2×, so that the FMM's gain is not given away.
+  // rotor-wake sweep, bench/README.md "Break-even of auto"): the rule sits within 0.9–2× of each,
+  // above it where the crossing is least certain (direct summation is exact), and never so far
+  // above that the FMM's gain is given away (the rule before took direct up to 20× past 1e-2's).
   const std::pair<double, double> crossings[] = {{1e-2, 6e5}, {1e-3, 1.5e6}, {1e-4, 1e7}, {1e-6, 1.2e8}, {1e-9, 1e9}};
   for (const auto& [tol, measured] : crossings) {
     EXPECT_GE(auto_break_even_interactions(tol), 0.9 * measured) << "tolerance " << tol;
