@@ -21,6 +21,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <ctime>
 #include <random>
 #include <string>
 
@@ -57,6 +58,13 @@ Problem make_problem(int64_t n, unsigned seed) {
   p.targets.resize(3, n);
   for (int64_t t = 0; t < n; ++t) p.targets.col(t) = Vec3(box(rng), box(rng), box(rng));
   return p;
+}
+
+// CPU seconds of the process so far, all threads.
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 // Direct summation with the default wake kernel (Vatistas n = 2).
@@ -98,9 +106,12 @@ void BM_DirectSingleThread(benchmark::State& state) { run_direct(state, 1); }
 
 // The floor in its own terms: useful flops of direct summation (55 per interaction) as a
 // fraction of the FMA peak, both measured in the same iteration: FMA chains on `threads` threads
-// (≈ 40 ms), then DirectEvaluator on N = 8,192 segments and targets on as many threads. On a
+// (≈ 0.15 s), then DirectEvaluator on N = 8,192 segments and targets on as many threads. On a
 // shared host the peak itself moves by 20 % within minutes, so pairing them keeps a slow minute
 // from being set against a fast one. Counter `fraction`: the mean of the iterations' quotients.
+// Counter `fraction_cpu`: the same quotient with both rates taken per CPU second of the process
+// instead of per wall second, so that time the host gives to others (steal) during one half of an
+// iteration does not count against it (each half runs ≈ 0.15 s, well above the scheduler tick).
 void BM_DirectVsPeak(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   const int threads = static_cast<int>(state.range(0));
@@ -109,7 +120,7 @@ void BM_DirectVsPeak(benchmark::State& state) {
     return;
   }
   constexpr int64_t n = 8192;
-  constexpr long fma_iters = 20'000'000;
+  constexpr long fma_iters = 80'000'000;
   constexpr double kUsefulFlops = 55;  // per interaction (the count; bench/README.md)
   const Problem p = make_problem(n, 20240607u);
   DirectEvaluator evaluator = wake_kernel_direct();
@@ -117,15 +128,20 @@ void BM_DirectVsPeak(benchmark::State& state) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   evaluator.induced_velocity(p.segments, p.targets, out);  // warm-up
-  double sink = 0, fraction = 0, peak = 0, rate = 0;
+  double sink = 0, fraction = 0, fraction_cpu = 0, peak = 0, rate = 0;
   for (auto _ : state) {
+    const double c0 = process_cpu_s();
     const auto t0 = Clock::now();
     sink += fastwake::bench::run_fma_chains(threads, fma_iters);
     const auto t1 = Clock::now();
+    const double c1 = process_cpu_s();
     evaluator.induced_velocity(p.segments, p.targets, out);
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
     const auto t2 = Clock::now();
+    const double c2 = process_cpu_s();
+    fraction_cpu += kUsefulFlops * static_cast<double>(n * n) / (c2 - c1) /
+                    (fastwake::bench::fma_chain_flops(threads, fma_iters) / (c1 - c0));
     const double flops_per_s = fastwake::bench::fma_chain_flops(threads, fma_iters) /
                                std::chrono::duration<double>(t1 - t0).count();
     const double interactions_per_s = static_cast<double>(n * n) / std::chrono::duration<double>(t2 - t1).count();
@@ -137,6 +153,7 @@ void BM_DirectVsPeak(benchmark::State& state) {
   omp_set_num_threads(saved);
   benchmark::DoNotOptimize(sink);
   state.counters["fraction"] = benchmark::Counter(fraction, benchmark::Counter::kAvgIterations);
+  state.counters["fraction_cpu"] = benchmark::Counter(fraction_cpu, benchmark::Counter::kAvgIterations);
   state.counters["peak_GFLOPs"] = benchmark::Counter(peak, benchmark::Counter::kAvgIterations);
   state.counters["interactions_per_s"] = benchmark::Counter(rate, benchmark::Counter::kAvgIterations);
   state.counters["threads"] = threads;

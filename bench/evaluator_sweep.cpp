@@ -18,6 +18,9 @@
 // same way) and direct_s is extrapolated linearly in the number of targets (direct_sampled = true).
 // peak_rss_mb is the process's peak resident set so far (getrusage), so it is monotone over a sweep
 // in increasing size; fmm_phases holds the FMM's phase wall times of its last timed call.
+// direct_cpu_s, treecode_cpu_s and fmm_cpu_s are the medians of the process's CPU time per call
+// (all threads; direct_cpu_s extrapolated like direct_s): the host's steal does not inflate them,
+// so on a shared machine their ratios are the steadier measure of the evaluators' cost.
 //
 // Geometries (targets = wake nodes):
 //   rotor-wake  the wake of a long free-wake run: a two-bladed lattice, R = 1, trailing and shed
@@ -46,6 +49,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -227,16 +231,31 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// CPU seconds of the process so far, all threads (the scheduler's run time, to the nanosecond).
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Median wall time and median process CPU time of `repeats` calls after a warm-up. The CPU time
+// sums the threads and leaves out the time the host gave to others (steal), so on a shared
+// machine its ratios are steadier than the wall time's; OpenMP's spin-waiting at barriers counts.
+struct Timing {
+  double wall_s, cpu_s;
+};
 template <class F>
-double time_median(int repeats, F&& f) {
+Timing time_median(int repeats, F&& f) {
   f();  // warm-up
-  std::vector<double> t;
+  std::vector<double> t, c;
   for (int r = 0; r < repeats; ++r) {
+    const double c0 = process_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
     f();
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    c.push_back(process_cpu_s() - c0);
   }
-  return median(t);
+  return {median(t), median(c)};
 }
 
 double peak_rss_mb() {
@@ -341,7 +360,7 @@ int main(int argc, char** argv) {
   nlohmann::json out = nlohmann::json::array();
   std::printf("geometry %s, tolerance %g, %d threads, median of %d after a warm-up\n", geometry.c_str(), tolerance,
               omp_get_max_threads(), repeats);
-  std::printf("%10s %9s %10s %10s %10s %8s %8s %10s %10s %10s %10s %3s %4s  fmm phases (s): build lists p2m m2m m2l l2l l2p near\n",
+  std::printf("%10s %9s %10s %10s %10s %8s %8s %10s %10s %10s %10s %3s %4s  fmm phases (s): build lists p2m m2m m2l l2l l2p near  cpu (s): direct fmm\n",
               "segments", "targets", "direct_s", "treecode_s", "fmm_s", "tc_x", "fmm_x", "tc_rel_l2", "fmm_rel_l2",
               "tc_max_rel", "fmm_max_rel", "p", "th");
   for (const long n : sizes) {
@@ -375,8 +394,9 @@ int main(int argc, char** argv) {
     Points ref;
     // The sample's direct sum is timed like the fast evaluators (median of `repeats`): one call of a
     // few seconds would take a burst of the host's steal at full weight.
-    const double direct_run = time_median(repeats, [&] { direct.induced_velocity(p.segments, sample_targets, ref); });
-    const double direct_s = direct_run * static_cast<double>(nt) / static_cast<double>(sample.size());
+    const Timing direct_run = time_median(repeats, [&] { direct.induced_velocity(p.segments, sample_targets, ref); });
+    const double scale = static_cast<double>(nt) / static_cast<double>(sample.size());
+    const double direct_s = direct_run.wall_s * scale, direct_cpu_s = direct_run.cpu_s * scale;
 
     struct Errors {
       double rel_l2, max_rel;
@@ -394,23 +414,26 @@ int main(int argc, char** argv) {
 
     TreecodeEvaluator tree(kernel, topt);
     Points fast;
-    double tree_s = NAN;
+    double tree_s = NAN, tree_cpu_s = NAN;
     Errors te{NAN, NAN};
     if (!skip_treecode) {
-      tree_s = time_median(repeats, [&] { tree.induced_velocity(p.segments, p.targets, fast); });
+      const Timing tt = time_median(repeats, [&] { tree.induced_velocity(p.segments, p.targets, fast); });
+      tree_s = tt.wall_s;
+      tree_cpu_s = tt.cpu_s;
       te = compare(fast);
     }
     const TreecodeStats st = tree.last_stats();
 
     FmmEvaluator fmm(kernel, topt);
-    const double fmm_s = time_median(repeats, [&] { fmm.induced_velocity(p.segments, p.targets, fast); });
+    const Timing ft = time_median(repeats, [&] { fmm.induced_velocity(p.segments, p.targets, fast); });
+    const double fmm_s = ft.wall_s, fmm_cpu_s = ft.cpu_s;
     const Errors fe = compare(fast);
     const FmmStats fs = fmm.last_stats();
     const double rss = peak_rss_mb();
-    std::printf("%10ld %9ld %10.4g %10.4g %10.4g %8.2f %8.2f %10.3e %10.3e %10.3e %10.3e %3d %4.2f  %.3g %.3g %.3g %.3g %.3g %.3g %.3g %.3g%s\n",
+    std::printf("%10ld %9ld %10.4g %10.4g %10.4g %8.2f %8.2f %10.3e %10.3e %10.3e %10.3e %3d %4.2f  %.3g %.3g %.3g %.3g %.3g %.3g %.3g %.3g  %.4g %.4g%s\n",
                 ns, nt, direct_s, tree_s, fmm_s, direct_s / tree_s, direct_s / fmm_s, te.rel_l2, fe.rel_l2, te.max_rel,
                 fe.max_rel, fmm.parameters().order, fmm.parameters().theta, fs.build_s, fs.lists_s, fs.p2m_s, fs.m2m_s,
-                fs.m2l_s, fs.l2l_s, fs.l2p_s, fs.near_s, sampled ? "  (direct sampled)" : "");
+                fs.m2l_s, fs.l2l_s, fs.l2p_s, fs.near_s, direct_cpu_s, fmm_cpu_s, sampled ? "  (direct sampled)" : "");
     std::fflush(stdout);
     auto num = [](double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); };
     out.push_back({{"geometry", geometry},
@@ -421,6 +444,9 @@ int main(int argc, char** argv) {
                    {"direct_s", direct_s},
                    {"treecode_s", num(tree_s)},
                    {"fmm_s", fmm_s},
+                   {"direct_cpu_s", direct_cpu_s},
+                   {"treecode_cpu_s", num(tree_cpu_s)},
+                   {"fmm_cpu_s", fmm_cpu_s},
                    {"treecode_rel_l2", num(te.rel_l2)},
                    {"fmm_rel_l2", fe.rel_l2},
                    {"treecode_max_rel", num(te.max_rel)},

@@ -3,8 +3,8 @@
 
     bench/sweep_table.py sweep-1e-6.json [more.json ...]
 
-One table of times, speed-ups and errors, and one of the FMM's phases, per file, rows in the
-order of the files' entries.
+One table of times, speed-ups and errors, one of the FMM's phases and, where the JSON has them,
+one of CPU seconds, per file, rows in the order of the files' entries.
 """
 import json
 import sys
@@ -40,3 +40,13 @@ for path in sys.argv[1:]:
               f"| {p['m2m_s']:.3g} | {p['m2l_s']:.3g} | {p['l2l_s']:.3g} | {p['l2p_s']:.3g} | {p['near_s']:.3g} "
               f"| {f['m2l']:,} | {f['near_pairs'] / r['n_targets']:,.0f} | {g(f.get('work_over_direct'), '.3f')} |")
     print()
+    if all("fmm_cpu_s" in r for r in rows):
+        print("| segments | direct CPU [s] | treecode CPU [s] | FMM CPU [s] | treecode × (CPU) | FMM × (CPU) "
+              "| FMM CPU / wall |")
+        print("|---|---|---|---|---|---|---|")
+        for r in rows:
+            d, t, f = r["direct_cpu_s"], r["treecode_cpu_s"], r["fmm_cpu_s"]
+            star = "*" if r["direct_sampled"] else ""
+            print(f"| {r['n_segments']:,} | {d:.4g}{star} | {g(t, '.4g')} | {f:.4g} "
+                  f"| {g(None if t is None else d / t, '.2f')} | {d / f:.2f} | {f / r['fmm_s']:.2f} |")
+        print()
