@@ -21,10 +21,10 @@
 
 #include <chrono>
 #include <cstdint>
-#include <ctime>
 #include <random>
 #include <string>
 
+#include "bench/cpu_time.hpp"
 #include "bench/fma_chains.hpp"
 
 #include "fmm/evaluator.hpp"
@@ -33,6 +33,7 @@
 namespace {
 
 using fastwake::CoreModel;
+using fastwake::bench::process_cpu_s;
 using fastwake::DirectEvaluator;
 using fastwake::Points;
 using fastwake::SegmentKernel;
@@ -58,13 +59,6 @@ Problem make_problem(int64_t n, unsigned seed) {
   p.targets.resize(3, n);
   for (int64_t t = 0; t < n; ++t) p.targets.col(t) = Vec3(box(rng), box(rng), box(rng));
   return p;
-}
-
-// CPU seconds of the process so far, all threads.
-double process_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 // Direct summation with the default wake kernel (Vatistas n = 2).

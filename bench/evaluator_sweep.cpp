@@ -49,7 +49,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -60,6 +59,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/cpu_time.hpp"
 #include "core/allocator.hpp"
 #include "fmm/evaluator.hpp"
 #include "fmm/fmm.hpp"
@@ -68,6 +68,7 @@
 namespace {
 
 using namespace fastwake;
+using fastwake::bench::process_cpu_s;
 
 struct Problem {
   Segments segments;
@@ -229,13 +230,6 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// CPU seconds of the process so far, all threads (the scheduler's run time, to the nanosecond).
-double process_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 // Median wall time and median process CPU time of `repeats` calls after a warm-up. The CPU time
