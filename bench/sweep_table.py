@@ -14,6 +14,14 @@ def g(x, fmt):
     return "–" if x is None else format(x, fmt)
 
 
+def times(r, suffix):
+    """The cells: direct, treecode and FMM times (key suffix "_s" or "_cpu_s"), then the speed-ups."""
+    d, t, f = r["direct" + suffix], r["treecode" + suffix], r["fmm" + suffix]
+    star = "*" if r["direct_sampled"] else ""
+    return (f"{d:.4g}{star} | {g(t, '.4g')} | {f:.4g} | {g(None if t is None else d / t, '.2f')} "
+            f"| {d / f:.2f}")
+
+
 for path in sys.argv[1:]:
     rows = json.load(open(path))
     if not rows:
@@ -24,10 +32,7 @@ for path in sys.argv[1:]:
           "| treecode rel. L2 | FMM rel. L2 | FMM max rel. | p, θ | peak RSS [MB] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        d, t, f = r["direct_s"], r["treecode_s"], r["fmm_s"]
-        star = "*" if r["direct_sampled"] else ""
-        print(f"| {r['n_segments']:,} | {r['n_targets']:,} | {d:.4g}{star} | {g(t, '.4g')} | {f:.4g} "
-              f"| {g(None if t is None else d / t, '.2f')} | {d / f:.2f} | {g(r['treecode_rel_l2'], '.1e')} "
+        print(f"| {r['n_segments']:,} | {r['n_targets']:,} | {times(r, '_s')} | {g(r['treecode_rel_l2'], '.1e')} "
               f"| {r['fmm_rel_l2']:.1e} | {r['fmm_max_rel']:.1e} | {r['fmm']['order']}, {r['fmm']['theta']:g} "
               f"| {r['peak_rss_mb']:.0f} |")
     print()
@@ -45,8 +50,5 @@ for path in sys.argv[1:]:
               "| FMM CPU / wall |")
         print("|---|---|---|---|---|---|---|")
         for r in rows:
-            d, t, f = r["direct_cpu_s"], r["treecode_cpu_s"], r["fmm_cpu_s"]
-            star = "*" if r["direct_sampled"] else ""
-            print(f"| {r['n_segments']:,} | {d:.4g}{star} | {g(t, '.4g')} | {f:.4g} "
-                  f"| {g(None if t is None else d / t, '.2f')} | {d / f:.2f} | {f / r['fmm_s']:.2f} |")
+            print(f"| {r['n_segments']:,} | {times(r, '_cpu_s')} | {r['fmm_cpu_s'] / r['fmm_s']:.2f} |")
         print()
