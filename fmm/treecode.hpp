@@ -203,8 +203,8 @@ struct VelocityVisitor {
   /// Segments [begin, end) of the tree's order, summed directly (at the next flush). A range that
   /// starts where the last gathered one ends extends it: the traversal visits sibling cells in tree
   /// order, so most near cells continue the previous one (92 % of them on rotor wakes), and one
-  /// long range saves the kernel's per-range set-up (measured: 3–5 % of the FMM's near phase on the
-  /// rotor wake). The P2P sums are bit for bit those of separate ranges (same sources, same order);
+  /// long range saves the kernel's per-range set-up (measured: 2–3 % of the FMM's time on the rotor
+  /// wake at 2·10⁵ segments, tolerance 1e-6). The P2P sums are bit for bit those of separate ranges (same sources, same order);
   /// with fewer flushes, far cells' M2P terms are added at other points of the sum (rounding).
   void near_range(int begin, int end) {
     near_pairs += static_cast<long>(end - begin) * kTargetBlock;
