@@ -134,11 +134,10 @@ void BM_DirectVsPeak(benchmark::State& state) {
     benchmark::ClobberMemory();
     const auto t2 = Clock::now();
     const double c2 = process_cpu_s();
-    fraction_cpu += kUsefulFlops * static_cast<double>(n * n) / (c2 - c1) /
-                    (fastwake::bench::fma_chain_flops(threads, fma_iters) / (c1 - c0));
-    const double flops_per_s = fastwake::bench::fma_chain_flops(threads, fma_iters) /
-                               std::chrono::duration<double>(t1 - t0).count();
-    const double interactions_per_s = static_cast<double>(n * n) / std::chrono::duration<double>(t2 - t1).count();
+    const double flops = fastwake::bench::fma_chain_flops(threads, fma_iters), pairs = static_cast<double>(n * n);
+    fraction_cpu += kUsefulFlops * pairs / (c2 - c1) / (flops / (c1 - c0));
+    const double flops_per_s = flops / std::chrono::duration<double>(t1 - t0).count();
+    const double interactions_per_s = pairs / std::chrono::duration<double>(t2 - t1).count();
     state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
     fraction += kUsefulFlops * interactions_per_s / flops_per_s;
     peak += flops_per_s * 1e-9;

@@ -335,6 +335,8 @@ constexpr int kGap = 2;
 // p ≥ 10 keeps the indexed recurrence.
 constexpr int kMaxDegree = 10;
 constexpr int kZeroRows = kMaxDegree + 1;
+/// Whether the M2P of an expansion of order p runs unrolled (derivatives up to degree p + 1).
+constexpr bool covers(int p) { return p + 1 <= kMaxDegree; }
 
 constexpr int degree_start(int d) { return kZeroRows + kGap + d * (d + 1) * (d + 2) / 6 + kGap * d * (d + 1) / 2; }
 constexpr int row_start(int r) { return r * (r + 1) / 2 + kGap * r; }
@@ -536,12 +538,12 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
   }
   const int degree = std::clamp(order, 0, p_) + 1;
   b = unrolled::align_rows(b);
-  if (p_ + 1 <= unrolled::kMaxDegree) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
+  if (unrolled::covers(p_)) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
   else taylor_lanes<true>(term_count(degree), derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
 }
 
 int SegmentExpansion::evaluate_scratch_size() const {
-  if (p_ + 1 <= unrolled::kMaxDegree) return unrolled::rows(p_ + 1) * kTargetBlock + kTargetBlock - 1;
+  if (unrolled::covers(p_)) return unrolled::rows(p_ + 1) * kTargetBlock + kTargetBlock - 1;
   return (derivative_terms() + 1) * kTargetBlock + kTargetBlock - 1;
 }
 

@@ -57,7 +57,7 @@ inline constexpr double m2p_cost_per_call(int order) { return order <= 9 ? 4.0 :
 
 /// Smallest multipole cell of both fast evaluators (the default `min_far_size`): the cost balance.
 /// A cell whose exact sum costs less than its M2P at full order, m2p_cost_per_call(p) +
-/// m2p_cost_per_term(p) · term_count(p + 1) segments (31 at p = 7, 13 at p = 4, 114 at p = 10), is
+/// m2p_cost_per_term(p) · term_count(p + 1) segments (30 at p = 7, 12 at p = 4, 114 at p = 10), is
 /// summed exactly. Scanned with the work count (bench/README.md): with the M2P at 0.37 per term
 /// (before the unrolled recurrence) the balance 0.35 · term_count(p + 1) counted 8–14 % less work
 /// than 0.17· on the rotor wake at 2e4…3e5 segments and tolerances 1e-3…1e-6, 10 % less on the free
@@ -204,8 +204,9 @@ struct VelocityVisitor {
   /// starts where the last gathered one ends extends it: the traversal visits sibling cells in tree
   /// order, so most near cells continue the previous one (92 % of them on rotor wakes), and one
   /// long range saves the kernel's per-range set-up (measured: 2–3 % of the FMM's time on the rotor
-  /// wake at 2·10⁵ segments, tolerance 1e-6). The P2P sums are bit for bit those of separate ranges (same sources, same order);
-  /// with fewer flushes, far cells' M2P terms are added at other points of the sum (rounding).
+  /// wake at 2·10⁵ segments, tolerance 1e-6). The P2P sums are bit for bit those of separate ranges
+  /// (same sources, same order); with fewer flushes, far cells' M2P terms are added at other points
+  /// of the sum (rounding).
   void near_range(int begin, int end) {
     near_pairs += static_cast<long>(end - begin) * kTargetBlock;
     if (near_count > 0 && near_end[near_count - 1] == begin) {
