@@ -31,7 +31,8 @@ std::optional<EvaluatorKind> evaluator_kind_from_string(std::string_view s) {
 namespace {
 
 constexpr int kBlock = kWideBlock;
-// Sources per pass: 8 arrays × 8192 doubles = 512 KiB, inside a core's L2. Every thread runs its
+// Sources per pass: the kernel reads 11 arrays of them (end points and the prepared quantities,
+// P2pSources) × 8192 doubles = 704 KiB, inside a core's L2 (2 MiB here). Every thread runs its
 // target blocks over one chunk of segments before the next, so a long wake streams from memory
 // once per chunk and thread instead of once per target block (at 10⁶ segments the whole set is
 // 64 MB).
@@ -57,10 +58,11 @@ void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets,
     for (int d = 0; d < 3; ++d) t[d * lanes + i] = targets(d, j);
   }
   const size_t n = s.size();
+  sources_.prepare(kernel_, s);
 #pragma omp parallel
   for (size_t c0 = 0; c0 < n; c0 += kSourceChunk) {
-    const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk));
-#pragma omp for schedule(static)
+    const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk), &sources_);
+#pragma omp for schedule(dynamic, 4)
     for (Eigen::Index blk = 0; blk < blocks; ++blk) {
       const size_t i = static_cast<size_t>(blk) * kBlock;
       p2p_block_wide(kernel_, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],

@@ -11,6 +11,7 @@
 
 #include "core/types.hpp"
 #include "core/vortex.hpp"
+#include "fmm/p2p.hpp"
 
 namespace fastwake {
 
@@ -39,6 +40,7 @@ class DirectEvaluator final : public VelocityEvaluator {
 
  private:
   SegmentKernel kernel_;
+  P2pSources sources_;  // the kernel's per-segment quantities, made once per call
 };
 
 struct TreecodeOptions;  // fmm/treecode.hpp

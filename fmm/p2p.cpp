@@ -1,5 +1,6 @@
 #include "fmm/p2p.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -219,11 +220,22 @@ SimdIsa p2p_isa() {
 
 namespace {
 
+void check_isa(SimdIsa isa) {
+  if (!p2p_isa_available(isa))
+    throw std::invalid_argument("p2p_block: this CPU has no " + std::string(to_string(isa)) + " instructions");
+}
+
+const P2pSources* prepared_of(const OneRange& r) { return r.s.prepared; }
+const P2pSources* prepared_of(const SegmentRanges& r) { return r.prepared; }
+
 template <int T = kTargetBlock, class Ranges>
 void dispatch(SimdIsa isa, const SegmentKernel& kernel, const Ranges& s, const double* tx, const double* ty,
               const double* tz, double* u, double* v, double* w) {
-  if (!p2p_isa_available(isa))
-    throw std::invalid_argument("p2p_block: this CPU has no " + std::string(to_string(isa)) + " instructions");
+  check_isa(isa);
+  if (const P2pSources* p = prepared_of(s); p != nullptr && !p->fits(kernel, isa))
+    throw std::invalid_argument("p2p_block: the prepared source quantities were made for another kernel or " +
+                                std::string("instruction set (") + std::string(to_string(p->isa)) + ", running " +
+                                std::string(to_string(isa)) + ")");
   switch (isa) {
 #if FASTWAKE_X86_SIMD
     case SimdIsa::Avx512: avx512::run<T>(kernel, s, tx, ty, tz, u, v, w); return;
@@ -233,7 +245,38 @@ void dispatch(SimdIsa isa, const SegmentKernel& kernel, const Ranges& s, const d
   }
 }
 
+void prepare_range(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& s, P2pSources& p) {
+  switch (isa) {
+#if FASTWAKE_X86_SIMD
+    case SimdIsa::Avx512: avx512::prepare_all(kernel, s, p); return;
+    case SimdIsa::Avx2: avx2::prepare_all(kernel, s, p); return;
+#endif
+    default: portable::prepare_all(kernel, s, p); return;
+  }
+}
+
 }  // namespace
+
+bool P2pSources::fits(const SegmentKernel& kernel, SimdIsa with) const {
+  return isa == with && model == kernel.model && (model != CoreModel::Vatistas || vatistas_n == kernel.vatistas_n);
+}
+
+void P2pSources::prepare(const SegmentKernel& kernel, const Segments& s, SimdIsa with) {
+  check_isa(with);
+  isa = with;
+  model = kernel.model;
+  vatistas_n = kernel.vatistas_n;
+  const size_t n = s.size();
+  for (auto* a : {&r0x, &r0y, &r0z, &core, &thr, &g}) a->resize(n);
+  // Chunks of 4096 segments (≈ 10 µs each): enough to share out, few enough to cost nothing.
+  constexpr size_t kPart = 4096;
+  const long parts = static_cast<long>((n + kPart - 1) / kPart);
+#pragma omp parallel for schedule(static) if (parts > 1)
+  for (long k = 0; k < parts; ++k) {
+    const size_t b = static_cast<size_t>(k) * kPart;
+    prepare_range(with, kernel, SegmentRange::of(s, b, std::min(n, b + kPart)), *this);
+  }
+}
 
 void p2p_block(SimdIsa isa, const SegmentKernel& kernel, const SegmentRange& s, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w) {

@@ -16,7 +16,8 @@
 // |r|²·D² grow like |r|⁶|r0|⁴ far away (the reference's D² like |r|⁴|r0|⁴): finite for coordinates
 // up to ≈ 10³⁰ segment lengths.
 
-// Per-source quantities of one chunk of sources, computed once per chunk and block of targets.
+// Per-source quantities of one chunk of sources, made once per chunk and block of targets when the
+// range has no prepared ones (P2pSources).
 struct SourceChunk {
   alignas(64) double r0x[kChunk];   // b − a; with kRsqrt Γ/(4π)·(b − a)
   alignas(64) double r0y[kChunk];
@@ -26,10 +27,23 @@ struct SourceChunk {
   alignas(64) double g[kChunk];     // Γ/(4π) (not read with kRsqrt)
 };
 
+// Where one chunk's per-source quantities are (a SourceChunk, or a P2pSources' arrays).
+struct Terms {
+  double *r0x, *r0y, *r0z, *core, *thr, *g;
+  static Terms of(SourceChunk& c) { return {c.r0x, c.r0y, c.r0z, c.core, c.thr, c.g}; }
+  static Terms of(P2pSources& p, size_t first) {
+    return {p.r0x.data() + first, p.r0y.data() + first, p.r0z.data() + first,
+            p.core.data() + first, p.thr.data() + first, p.g.data() + first};
+  }
+};
+
+// The quantities of sources [j0, j0 + m) of s into t[0 .. m).
 template <CoreModel M, int N>
-inline void prepare(const SegmentRange& s, long j0, int m, int n, SourceChunk& c) {
+inline void prepare(const SegmentRange& s, long j0, int m, int n, const Terms& t) {
   const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
                *bz = s.bz + j0, *gm = s.gamma + j0, *rc = s.rc + j0;
+  double *__restrict tr0x = t.r0x, *__restrict tr0y = t.r0y, *__restrict tr0z = t.r0z,
+         *__restrict tcore = t.core, *__restrict tthr = t.thr, *__restrict tg = t.g;
 #pragma omp simd
   for (int j = 0; j < m; ++j) {
     const double r0x = bx[j] - ax[j], r0y = by[j] - ay[j], r0z = bz[j] - az[j];
@@ -37,16 +51,16 @@ inline void prepare(const SegmentRange& s, long j0, int m, int n, SourceChunk& c
     const double core2 = rc[j] * rc[j] * l2;
     const double g = gm[j] * (0.25 / kPi);
     const double scale = kRsqrt ? g : 1.0;
-    c.r0x[j] = scale * r0x;
-    c.r0y[j] = scale * r0y;
-    c.r0z[j] = scale * r0z;
-    if constexpr (M == CoreModel::Vatistas && N == 2) c.core[j] = core2 * core2;
-    else c.core[j] = core2;
-    c.thr[j] = l2 > 0.0 ? 1e-20 * l2 * l2 : kInf;  // zero length: zero (r1×r1 need not be 0 with FMA)
-    c.g[j] = g;
+    tr0x[j] = scale * r0x;
+    tr0y[j] = scale * r0y;
+    tr0z[j] = scale * r0z;
+    if constexpr (M == CoreModel::Vatistas && N == 2) tcore[j] = core2 * core2;
+    else tcore[j] = core2;
+    tthr[j] = l2 > 0.0 ? 1e-20 * l2 * l2 : kInf;  // zero length: zero (r1×r1 need not be 0 with FMA)
+    tg[j] = g;
   }
   if constexpr (M == CoreModel::Vatistas && N == 0)
-    for (int j = 0; j < m; ++j) c.core[j] = std::pow(c.core[j], n);
+    for (int j = 0; j < m; ++j) tcore[j] = std::pow(tcore[j], n);
 }
 
 // One source against one vector of targets: adds to (u, v, w).
@@ -116,17 +130,28 @@ void block_sum(const Ranges& ranges, const double* tx, const double* ty, const d
   SourceChunk c;
   for (int r = 0; r < ranges.count; ++r) {
     const SegmentRange s = ranges[r];
-    for (long j0 = 0; j0 < s.count; j0 += kChunk) {
-      const int m = static_cast<int>(s.count - j0 < kChunk ? s.count - j0 : kChunk);
-      prepare<M, N>(s, j0, m, n, c);
+    // Prepared quantities: the whole range at once; otherwise chunk by chunk into c.
+    const long step = s.prepared ? s.count : kChunk;
+    for (long j0 = 0; j0 < s.count; j0 += step) {
+      const int m = static_cast<int>(s.count - j0 < step ? s.count - j0 : step);
+      const double *r0xs, *r0ys, *r0zs, *cores, *thrs, *gs;
+      if (s.prepared) {
+        const size_t f = s.first + static_cast<size_t>(j0);
+        const P2pSources& p = *s.prepared;
+        r0xs = p.r0x.data() + f, r0ys = p.r0y.data() + f, r0zs = p.r0z.data() + f;
+        cores = p.core.data() + f, thrs = p.thr.data() + f, gs = p.g.data() + f;
+      } else {
+        prepare<M, N>(s, j0, m, n, Terms::of(c));
+        r0xs = c.r0x, r0ys = c.r0y, r0zs = c.r0z, cores = c.core, thrs = c.thr, gs = c.g;
+      }
       const double *ax = s.ax + j0, *ay = s.ay + j0, *az = s.az + j0, *bx = s.bx + j0, *by = s.by + j0,
                    *bz = s.bz + j0;
 #pragma GCC unroll 2
       for (int j = 0; j < m; ++j) {
         const V sax = bcast(ax[j]), say = bcast(ay[j]), saz = bcast(az[j]);
         const V sbx = bcast(bx[j]), sby = bcast(by[j]), sbz = bcast(bz[j]);
-        const V r0x = bcast(c.r0x[j]), r0y = bcast(c.r0y[j]), r0z = bcast(c.r0z[j]);
-        const V core = bcast(c.core[j]), thr = bcast(c.thr[j]), g = bcast(c.g[j]);
+        const V r0x = bcast(r0xs[j]), r0y = bcast(r0ys[j]), r0z = bcast(r0zs[j]);
+        const V core = bcast(cores[j]), thr = bcast(thrs[j]), g = bcast(gs[j]);
         FASTWAKE_LANE_LOOP
         for (int h = 0; h < kVecs; ++h)
           interact<M, N>(px[h], py[h], pz[h], sax, say, saz, sbx, sby, sbz, r0x, r0y, r0z, core, thr, g, n, uu[h],
@@ -154,6 +179,23 @@ void run(const SegmentKernel& kernel, const Ranges& s, const double* tx, const d
       if (n == 2) block_sum<CoreModel::Vatistas, 2, T>(s, tx, ty, tz, n, u, v, w);
       else if (n == 1) block_sum<CoreModel::Vatistas, 1, T>(s, tx, ty, tz, n, u, v, w);
       else block_sum<CoreModel::Vatistas, 0, T>(s, tx, ty, tz, n, u, v, w);
+      return;
+  }
+}
+
+// The quantities of every segment of s into p's arrays (sized by the caller), for this instance.
+inline void prepare_all(const SegmentKernel& kernel, const SegmentRange& s, P2pSources& p) {
+  const int n = kernel.vatistas_n;
+  const Terms t = Terms::of(p, s.first);
+  const int m = static_cast<int>(s.count);
+  switch (kernel.model) {
+    case CoreModel::Singular: prepare<CoreModel::Singular, 0>(s, 0, m, n, t); return;
+    case CoreModel::Rankine: prepare<CoreModel::Rankine, 0>(s, 0, m, n, t); return;
+    case CoreModel::CutOff: prepare<CoreModel::CutOff, 0>(s, 0, m, n, t); return;
+    case CoreModel::Vatistas:
+      if (n == 2) prepare<CoreModel::Vatistas, 2>(s, 0, m, n, t);
+      else if (n == 1) prepare<CoreModel::Vatistas, 1>(s, 0, m, n, t);
+      else prepare<CoreModel::Vatistas, 0>(s, 0, m, n, t);
       return;
   }
 }

@@ -175,6 +175,8 @@ struct VelocityVisitor {
   void set_theta(double theta) { far_bound = far_bound_for(theta, expansion.order()); }
   int near_count = 0;    ///< gathered near ranges not yet summed
   int near_begin[kNearBatch] = {}, near_end[kNearBatch] = {};
+  /// The kernel's quantities of the tree's segments (P2pSources), or null: the kernel makes them.
+  const P2pSources* prepared = nullptr;
 
   void far(int ci) {
     const OctreeCell& c = tree.cell(ci);
@@ -221,7 +223,8 @@ struct VelocityVisitor {
   /// Sums the gathered near ranges into u, v, w.
   void flush() {
     if (near_count == 0) return;
-    p2p_block(kernel, SegmentRanges{&tree.segments(), near_begin, near_end, near_count}, tx, ty, tz, u, v, w);
+    p2p_block(kernel, SegmentRanges{&tree.segments(), near_begin, near_end, near_count, prepared}, tx, ty, tz, u, v,
+              w);
     near_count = 0;
   }
 };
@@ -277,6 +280,7 @@ class TreecodeEvaluator final : public VelocityEvaluator {
   // and the curl form.
   std::vector<int> slot_;
   std::vector<double> moments_, curl_;
+  P2pSources sources_;  // the P2P kernel's quantities of the tree's segments
 };
 
 }  // namespace fastwake

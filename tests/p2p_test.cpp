@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -355,6 +356,89 @@ TEST(P2pBlock, WideBlockSumsLikeTwoBlocks) {
       EXPECT_NE(sums.u[0], 0.0) << label(isa, k);
     }
   }
+}
+
+// Prepared per-segment quantities (P2pSources) give the same bits as the kernel's own per-chunk
+// preparation: every instruction set and core model, for a single range, a list of ranges (out of
+// order, longer than a chunk of 256, empty) and the wide block, with an end-point target and a
+// zero-length segment. Quantities made for another kernel or instruction set are refused.
+TEST(P2pBlock, PreparedSourcesSumLikeTheKernelsOwnPreparation) {
+  std::mt19937 rng(61);
+  std::uniform_real_distribution<double> U(0.0, 1.0), R(0.0, 0.05);
+  Segments s;
+  s.resize(9000);  // more than two of P2pSources::prepare's parts
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Vec3 a(U(rng), U(rng), U(rng));
+    s.set(j, a, j == 4100 ? a : Vec3(a + 0.2 * random_unit(rng)), U(rng) - 0.5, R(rng));
+  }
+  const std::vector<int> begin = {4000, 0, 13, 13, 8700, 5, 8999};
+  const std::vector<int> end = {4400, 7, 13, 14, 9000, 45, 9000};
+  alignas(64) double tx[kWideBlock], ty[kWideBlock], tz[kWideBlock];
+  for (int t = 0; t < kWideBlock; ++t) {
+    tx[t] = U(rng);
+    ty[t] = U(rng);
+    tz[t] = U(rng);
+  }
+  tx[3] = s.bx[4200];  // on an end point of a listed segment
+  ty[3] = s.by[4200];
+  tz[3] = s.bz[4200];
+  P2pSources prepared;
+  for (SimdIsa isa : available_isas()) {
+    for (const SegmentKernel& k : all_kernels()) {
+      prepared.prepare(k, s, isa);
+      ASSERT_EQ(prepared.size(), s.size());
+      ASSERT_TRUE(prepared.fits(k, isa));
+      {
+        TwinSums<kTargetBlock> sums;
+        p2p_block(isa, k, SegmentRange::of(s, 4000, 4400, &prepared), tx, ty, tz, sums.u, sums.v, sums.w);
+        p2p_block(isa, k, SegmentRange::of(s, 4000, 4400), tx, ty, tz, sums.ru, sums.rv, sums.rw);
+        sums.expect_equal(label(isa, k) + " range");
+        EXPECT_NE(sums.u[0], 0.0) << label(isa, k);
+      }
+      {
+        const int n = static_cast<int>(begin.size());
+        TwinSums<kTargetBlock> sums;
+        p2p_block(isa, k, SegmentRanges{&s, begin.data(), end.data(), n, &prepared}, tx, ty, tz, sums.u, sums.v,
+                  sums.w);
+        p2p_block(isa, k, SegmentRanges{&s, begin.data(), end.data(), n}, tx, ty, tz, sums.ru, sums.rv, sums.rw);
+        sums.expect_equal(label(isa, k) + " ranges");
+      }
+      {
+        TwinSums<kWideBlock> sums;
+        p2p_block_wide(isa, k, SegmentRange::of(s, 0, s.size(), &prepared), tx, ty, tz, sums.u, sums.v, sums.w);
+        p2p_block_wide(isa, k, SegmentRange::of(s, 0, s.size()), tx, ty, tz, sums.ru, sums.rv, sums.rw);
+        sums.expect_equal(label(isa, k) + " wide");
+      }
+    }
+  }
+  // The prepared quantities are what the kernel reads: with every on-line threshold at ∞ (every
+  // pair on its segment's line) the prepared path adds nothing, the kernel's own path does.
+  for (SimdIsa isa : available_isas()) {
+    const SegmentKernel k = make_kernel(CoreModel::Vatistas, 2);
+    prepared.prepare(k, s, isa);
+    std::fill(prepared.thr.begin(), prepared.thr.end(), std::numeric_limits<double>::infinity());
+    TwinSums<kTargetBlock> sums;
+    p2p_block(isa, k, SegmentRange::of(s, 0, 600, &prepared), tx, ty, tz, sums.u, sums.v, sums.w);
+    p2p_block(isa, k, SegmentRange::of(s, 0, 600), tx, ty, tz, sums.ru, sums.rv, sums.rw);
+    for (int t = 0; t < kTargetBlock; ++t) {
+      EXPECT_EQ(sums.u[t], 0.1 * t) << label(isa, k);
+      EXPECT_NE(sums.ru[t], 0.1 * t) << label(isa, k);
+    }
+  }
+  // Made for Vatistas n = 2, used with n = 3 or another core model, or another instruction set.
+  prepared.prepare(make_kernel(CoreModel::Vatistas, 2), s, SimdIsa::Portable);
+  alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
+  const SegmentRange r = SegmentRange::of(s, 0, 10, &prepared);
+  EXPECT_THROW(p2p_block(SimdIsa::Portable, make_kernel(CoreModel::Vatistas, 3), r, tx, ty, tz, u, v, w),
+               std::invalid_argument);
+  EXPECT_THROW(p2p_block(SimdIsa::Portable, make_kernel(CoreModel::Rankine), r, tx, ty, tz, u, v, w),
+               std::invalid_argument);
+  for (SimdIsa isa : available_isas()) {
+    if (isa != SimdIsa::Portable) {
+      EXPECT_THROW(p2p_block(isa, make_kernel(CoreModel::Vatistas, 2), r, tx, ty, tz, u, v, w), std::invalid_argument);
+    }
+  }
+  EXPECT_NO_THROW(p2p_block(SimdIsa::Portable, make_kernel(CoreModel::Vatistas, 2), r, tx, ty, tz, u, v, w));
 }
 
 // Lanes are independent: a target gives the same bits in any lane of its block, and an empty range
