@@ -58,10 +58,11 @@ void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets,
     for (int d = 0; d < 3; ++d) t[d * lanes + i] = targets(d, j);
   }
   const size_t n = s.size();
-  sources_.prepare(kernel_, s);
+  P2pSources sources;  // the kernel's per-segment quantities, made once per call
+  sources.prepare(kernel_, s);
 #pragma omp parallel
   for (size_t c0 = 0; c0 < n; c0 += kSourceChunk) {
-    const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk), &sources_);
+    const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk), &sources);
 #pragma omp for schedule(dynamic, 4)
     for (Eigen::Index blk = 0; blk < blocks; ++blk) {
       const size_t i = static_cast<size_t>(blk) * kBlock;

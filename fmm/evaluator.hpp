@@ -11,7 +11,6 @@
 
 #include "core/types.hpp"
 #include "core/vortex.hpp"
-#include "fmm/p2p.hpp"
 
 namespace fastwake {
 
@@ -40,7 +39,6 @@ class DirectEvaluator final : public VelocityEvaluator {
 
  private:
   SegmentKernel kernel_;
-  P2pSources sources_;  // the kernel's per-segment quantities, made once per call
 };
 
 struct TreecodeOptions;  // fmm/treecode.hpp

@@ -155,7 +155,8 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   auto t0 = Clock::now();
   const Octree S = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces);
   const Octree T(targets, params_.target_leaf_size);
-  sources_.prepare(kernel_, S.segments());
+  P2pSources sources;  // the P2P kernel's quantities of the source tree's segments
+  sources.prepare(kernel_, S.segments());
   stats_.build_s = seconds_since(t0);
   stats_.source_cells = static_cast<long>(S.cells().size());
   stats_.target_cells = static_cast<long>(T.cells().size());
@@ -332,7 +333,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
                         [&](const double* tx, const double* ty, const double* tz, double* u, double* v, double* w) {
                           VelocityVisitor vis{S, expansion_, kernel_, curl_.data(), source_slot_.data(), tx, ty, tz,
                                               scratch.data(), u, v, w};
-                          vis.prepared = &sources_;
+                          vis.prepared = &sources;
                           for (int a = leaf; a >= 0; a = tcells[static_cast<size_t>(a)].parent)
                             for (int k = lists_.near_begin[static_cast<size_t>(a)];
                                  k < lists_.near_begin[static_cast<size_t>(a) + 1]; ++k) {

@@ -142,7 +142,6 @@ class FmmEvaluator final : public VelocityEvaluator {
   std::vector<int> source_slot_, local_slot_;
   std::vector<double> moments_, curl_, local_;
   std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
-  P2pSources sources_;                // the P2P kernel's quantities of the source tree's segments
 };
 
 /// "auto": direct summation below `break_even` interactions (segments × targets) per evaluation

@@ -225,8 +225,19 @@ void check_isa(SimdIsa isa) {
     throw std::invalid_argument("p2p_block: this CPU has no " + std::string(to_string(isa)) + " instructions");
 }
 
-const P2pSources* prepared_of(const OneRange& r) { return r.s.prepared; }
-const P2pSources* prepared_of(const SegmentRanges& r) { return r.prepared; }
+// The ranges' prepared quantities (or null), after checking that they cover the ranges' segments.
+const P2pSources* prepared_of(const OneRange& r) {
+  const P2pSources* p = r.s.prepared;
+  if (p != nullptr && r.s.first + static_cast<size_t>(r.s.count) > p->size())
+    throw std::invalid_argument("p2p_block: the range reaches past the prepared source quantities");
+  return p;
+}
+const P2pSources* prepared_of(const SegmentRanges& r) {
+  const P2pSources* p = r.prepared;
+  if (p != nullptr && p->size() != r.segments->size())
+    throw std::invalid_argument("p2p_block: the prepared source quantities are for another set of segments");
+  return p;
+}
 
 template <int T = kTargetBlock, class Ranges>
 void dispatch(SimdIsa isa, const SegmentKernel& kernel, const Ranges& s, const double* tx, const double* ty,

@@ -130,8 +130,9 @@ void block_sum(const Ranges& ranges, const double* tx, const double* ty, const d
   SourceChunk c;
   for (int r = 0; r < ranges.count; ++r) {
     const SegmentRange s = ranges[r];
-    // Prepared quantities: the whole range at once; otherwise chunk by chunk into c.
-    const long step = s.prepared ? s.count : kChunk;
+    // Prepared quantities: the whole range at once (in steps of 2³⁰ for the int count); otherwise
+    // chunk by chunk into c.
+    const long step = s.prepared ? 1L << 30 : kChunk;
     for (long j0 = 0; j0 < s.count; j0 += step) {
       const int m = static_cast<int>(s.count - j0 < step ? s.count - j0 : step);
       const double *r0xs, *r0ys, *r0zs, *cores, *thrs, *gs;

@@ -98,7 +98,8 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   auto t0 = Clock::now();
   const Octree tree = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces);
   const TargetBlocks blocks = make_target_blocks(targets);
-  sources_.prepare(kernel_, tree.segments());
+  P2pSources sources;  // the P2P kernel's quantities of the tree's segments
+  sources.prepare(kernel_, tree.segments());
   stats_.build_s = seconds_since(t0);
   const auto& cells = tree.cells();
   stats_.cells = static_cast<long>(cells.size());
@@ -165,7 +166,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
     alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
     alignas(64) double u[kTargetBlock], v[kTargetBlock], w[kTargetBlock];
     VelocityVisitor vis{tree, expansion_, kernel_, curl_.data(), slot_.data(), tx, ty, tz, scratch.data(), u, v, w};
-    vis.prepared = &sources_;
+    vis.prepared = &sources;
     vis.set_theta(params_.theta);
 #pragma omp for schedule(dynamic, 4)
     for (long b = 0; b < nb; ++b) {

@@ -280,7 +280,6 @@ class TreecodeEvaluator final : public VelocityEvaluator {
   // and the curl form.
   std::vector<int> slot_;
   std::vector<double> moments_, curl_;
-  P2pSources sources_;  // the P2P kernel's quantities of the tree's segments
 };
 
 }  // namespace fastwake

@@ -361,7 +361,8 @@ TEST(P2pBlock, WideBlockSumsLikeTwoBlocks) {
 // Prepared per-segment quantities (P2pSources) give the same bits as the kernel's own per-chunk
 // preparation: every instruction set and core model, for a single range, a list of ranges (out of
 // order, longer than a chunk of 256, empty) and the wide block, with an end-point target and a
-// zero-length segment. Quantities made for another kernel or instruction set are refused.
+// zero-length segment. Quantities made for another kernel, instruction set or set of segments are
+// refused.
 TEST(P2pBlock, PreparedSourcesSumLikeTheKernelsOwnPreparation) {
   std::mt19937 rng(61);
   std::uniform_real_distribution<double> U(0.0, 1.0), R(0.0, 0.05);
@@ -439,6 +440,18 @@ TEST(P2pBlock, PreparedSourcesSumLikeTheKernelsOwnPreparation) {
     }
   }
   EXPECT_NO_THROW(p2p_block(SimdIsa::Portable, make_kernel(CoreModel::Vatistas, 2), r, tx, ty, tz, u, v, w));
+  // Quantities of another (shorter) set of segments.
+  Segments shorter;
+  shorter.resize(20);
+  for (size_t j = 0; j < shorter.size(); ++j) shorter.set(j, Vec3(0, 0, 0.1 * j), Vec3(1, 0, 0.1 * j), 1.0, 0.01);
+  prepared.prepare(make_kernel(CoreModel::Vatistas, 2), shorter, SimdIsa::Portable);
+  EXPECT_THROW(p2p_block(SimdIsa::Portable, make_kernel(CoreModel::Vatistas, 2), SegmentRange::of(s, 10, 30, &prepared),
+                         tx, ty, tz, u, v, w),
+               std::invalid_argument);
+  const int b0 = 0, e0 = 5;
+  EXPECT_THROW(p2p_block(SimdIsa::Portable, make_kernel(CoreModel::Vatistas, 2),
+                         SegmentRanges{&s, &b0, &e0, 1, &prepared}, tx, ty, tz, u, v, w),
+               std::invalid_argument);
 }
 
 // Lanes are independent: a target gives the same bits in any lane of its block, and an empty range
