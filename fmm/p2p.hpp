@@ -40,7 +40,7 @@ bool p2p_isa_available(SimdIsa isa);
 /// r0 = b − a (times Γ/(4π) in the AVX-512 instance), the core term, the on-line threshold and
 /// Γ/(4π). A range that points to them (SegmentRange::of with a P2pSources) is summed without the
 /// per-chunk preparation the kernel otherwise repeats for every block of targets, which took 5 %
-/// of direct summation's time and 9 % of the FMM's near field (bench/README.md). The values are
+/// of direct summation's time and 9 % of the FMM's near field (fmm/README.md). The values are
 /// those the kernel would make itself, so the sums are the same bits either way.
 struct P2pSources {
   SimdIsa isa = SimdIsa::Portable;
@@ -93,7 +93,7 @@ struct SegmentRanges {
 /// kTargetBlock long) by the segments of `src`, in range order, with the widest instruction set of
 /// this CPU (p2p_isa()). No allocation; per-source quantities come from src.prepared or, without
 /// it, are made per chunk in a 12 KiB stack buffer. Throws std::invalid_argument if src.prepared
-/// does not fit the kernel and instruction set.
+/// was made for another kernel or instruction set, or does not reach to the range's end.
 void p2p_block(const SegmentKernel& kernel, const SegmentRange& src, const double* tx, const double* ty,
                const double* tz, double* u, double* v, double* w);
 /// The same for the segments of every range of `src`, range after range: the same sums as one
