@@ -212,6 +212,25 @@ TEST(P2pBlock, FarTargetsMatchTheScalarReference) {
   expect_matches_reference(pairs, "far");
 }
 
+// A block's N target coordinates, drawn from U (x, y, z for each target in turn); put() moves one
+// lane onto a given point (an end point, in the tests below).
+template <int N>
+struct BlockTargets {
+  alignas(64) double x[N], y[N], z[N];
+  BlockTargets(std::mt19937& rng, std::uniform_real_distribution<double>& U) {
+    for (int t = 0; t < N; ++t) {
+      x[t] = U(rng);
+      y[t] = U(rng);
+      z[t] = U(rng);
+    }
+  }
+  void put(int lane, double px, double py, double pz) {
+    x[lane] = px;
+    y[lane] = py;
+    z[lane] = pz;
+  }
+};
+
 // A long range (several source chunks, zero-length segments and end-point hits among them) summed
 // into non-zero initial values: each target's sum matches the in-order sum of the reference to the
 // bound summed over the sources, and the initial values are added to, not overwritten.
@@ -226,15 +245,9 @@ TEST(P2pBlock, LongRangesAccumulateInSourceOrder) {
     const Vec3 b = j % 97 == 0 ? a : Vec3(a + 0.2 * random_unit(rng));
     s.set(j, a, b, G(rng), R(rng));
   }
-  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
-  for (int t = 0; t < kTargetBlock; ++t) {
-    tx[t] = U(rng);
-    ty[t] = U(rng);
-    tz[t] = U(rng);
-  }
-  tx[3] = s.ax[300];  // on an end point of a segment in the second chunk
-  ty[3] = s.ay[300];
-  tz[3] = s.az[300];
+  BlockTargets<kTargetBlock> targets(rng, U);
+  targets.put(3, s.ax[300], s.ay[300], s.az[300]);  // on an end point of a segment in the second chunk
+  double *tx = targets.x, *ty = targets.y, *tz = targets.z;
   const Vec3 start(0.5, -0.25, 2.0);
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
@@ -300,15 +313,9 @@ TEST(P2pBlock, RangeListsSumLikeOneCallPerRange) {
   }
   const std::vector<int> begin = {40, 0, 13, 13, 300, 5, 699, 2};
   const std::vector<int> end = {52, 7, 13, 14, 620, 45, 700, 3};
-  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
-  for (int t = 0; t < kTargetBlock; ++t) {
-    tx[t] = U(rng);
-    ty[t] = U(rng);
-    tz[t] = U(rng);
-  }
-  tx[5] = s.bx[41];  // on an end point of a listed segment
-  ty[5] = s.by[41];
-  tz[5] = s.bz[41];
+  BlockTargets<kTargetBlock> targets(rng, U);
+  targets.put(5, s.bx[41], s.by[41], s.bz[41]);  // on an end point of a listed segment
+  double *tx = targets.x, *ty = targets.y, *tz = targets.z;
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
       TwinSums<kTargetBlock> sums;
@@ -336,15 +343,9 @@ TEST(P2pBlock, WideBlockSumsLikeTwoBlocks) {
     const Vec3 a(U(rng), U(rng), U(rng));
     s.set(j, a, j == 77 ? a : Vec3(a + 0.2 * random_unit(rng)), U(rng) - 0.5, R(rng));
   }
-  alignas(64) double tx[kWideBlock], ty[kWideBlock], tz[kWideBlock];
-  for (int t = 0; t < kWideBlock; ++t) {
-    tx[t] = U(rng);
-    ty[t] = U(rng);
-    tz[t] = U(rng);
-  }
-  tx[11] = s.ax[400];  // on an end point, in the second half
-  ty[11] = s.ay[400];
-  tz[11] = s.az[400];
+  BlockTargets<kWideBlock> targets(rng, U);
+  targets.put(11, s.ax[400], s.ay[400], s.az[400]);  // on an end point, in the second half
+  double *tx = targets.x, *ty = targets.y, *tz = targets.z;
   const SegmentRange all = SegmentRange::of(s, 0, s.size());
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
@@ -374,15 +375,9 @@ TEST(P2pBlock, PreparedSourcesSumLikeTheKernelsOwnPreparation) {
   }
   const std::vector<int> begin = {4000, 0, 13, 13, 8700, 5, 8999};
   const std::vector<int> end = {4400, 7, 13, 14, 9000, 45, 9000};
-  alignas(64) double tx[kWideBlock], ty[kWideBlock], tz[kWideBlock];
-  for (int t = 0; t < kWideBlock; ++t) {
-    tx[t] = U(rng);
-    ty[t] = U(rng);
-    tz[t] = U(rng);
-  }
-  tx[3] = s.bx[4200];  // on an end point of a listed segment
-  ty[3] = s.by[4200];
-  tz[3] = s.bz[4200];
+  BlockTargets<kWideBlock> targets(rng, U);
+  targets.put(3, s.bx[4200], s.by[4200], s.bz[4200]);  // on an end point of a listed segment
+  double *tx = targets.x, *ty = targets.y, *tz = targets.z;
   P2pSources prepared;
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
@@ -465,12 +460,8 @@ TEST(P2pBlock, LanesAreIndependentAndEmptyRangesAddNothing) {
     const Vec3 a(U(rng), U(rng), U(rng));
     s.set(j, a, a + 0.3 * random_unit(rng), U(rng) - 0.5, 0.01);
   }
-  alignas(64) double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock];
-  for (int t = 0; t < kTargetBlock; ++t) {
-    tx[t] = U(rng);
-    ty[t] = U(rng);
-    tz[t] = U(rng);
-  }
+  BlockTargets<kTargetBlock> targets(rng, U);
+  double *tx = targets.x, *ty = targets.y, *tz = targets.z;
   for (SimdIsa isa : available_isas()) {
     for (const SegmentKernel& k : all_kernels()) {
       alignas(64) double u[kTargetBlock] = {}, v[kTargetBlock] = {}, w[kTargetBlock] = {};
