@@ -31,8 +31,9 @@ std::optional<EvaluatorKind> evaluator_kind_from_string(std::string_view s) {
 namespace {
 
 constexpr int kBlock = kWideBlock;
-// Sources per pass: the kernel reads 11 arrays of them (end points and the prepared quantities,
-// P2pSources) × 8192 doubles = 704 KiB, inside a core's L2 (2 MiB here). Every thread runs its
+// Sources per pass: the AVX-512 kernel reads 11 arrays of them (end points and the prepared
+// quantities, P2pSources; the other instances also Γ/4π) × 8192 doubles = 704 KiB, inside a core's
+// L2 (2 MiB here). Every thread runs its
 // target blocks over one chunk of segments before the next, so a long wake streams from memory
 // once per chunk and thread instead of once per target block (at 10⁶ segments the whole set is
 // 64 MB).

@@ -244,8 +244,8 @@ void dispatch(SimdIsa isa, const SegmentKernel& kernel, const Ranges& s, const d
               const double* tz, double* u, double* v, double* w) {
   check_isa(isa);
   if (const P2pSources* p = prepared_of(s); p != nullptr && !p->fits(kernel, isa))
-    throw std::invalid_argument("p2p_block: the prepared source quantities were made for another kernel or " +
-                                std::string("instruction set (") + std::string(to_string(p->isa)) + ", running " +
+    throw std::invalid_argument(std::string("p2p_block: the prepared source quantities were made for another ") +
+                                "kernel or instruction set (" + std::string(to_string(p->isa)) + ", running " +
                                 std::string(to_string(isa)) + ")");
   switch (isa) {
 #if FASTWAKE_X86_SIMD
