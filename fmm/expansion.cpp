@@ -328,24 +328,32 @@ namespace unrolled {
 
 constexpr int L = kTargetBlock;
 constexpr int kGap = 2;
-// Unrolled for p ≤ 9 (tolerances from ≈ 1e-5 up at the default θ). bench/operator_benchmark,
-// alternating binaries on 1 thread: M2P/2…8 1.6–2.3× faster than the indexed recurrence on aligned
-// rows, M2P/9 1.2× (before the restrict qualifiers below, which gained another 8–22 %); unrolled
-// through degree 12, M2P/10 and 11 were 9–10 % faster but M2P/9 7 % slower (≈ 25 KB of code), so
-// p ≥ 10 keeps the indexed recurrence.
-constexpr int kMaxDegree = 10;
-constexpr int kZeroRows = kMaxDegree + 1;
+// Two instances. p ≤ 9 (tolerances from ≈ 1e-5 up at the default θ): every degree unrolled
+// completely. bench/operator_benchmark, alternating binaries on 1 thread: M2P/2…8 1.6–2.3× faster
+// than the indexed recurrence on aligned rows, M2P/9 1.2× (before the restrict qualifiers below,
+// which gained another 8–22 %). Unrolled completely through degree 12, M2P/10 and 11 were 9–10 %
+// faster but M2P/9 7 % slower on the Xeon (≈ 25 KB of code), and on an AMD EPYC (Zen 5) M2P/10 was 20 % slower
+// than the indexed recurrence: so p = 10 … 16 (down to ≈ 1e-9) have their own instance, which
+// unrolls degrees ≤ kUnrolledWide completely and, above, only the rows: each row's coefficients run
+// in a loop with the row's fixed offsets (bench/README.md, "M2P from order 10"): on the Zen 5,
+// M2P/10, 12 and 14 1.7–1.8×, 1.5–1.7× and 1.3–1.5× faster than the indexed recurrence; p ≤ 9 as fast
+// with degrees 7…10 in loops as unrolled (or up to 20 % slower), so that instance stays as it was.
+constexpr int kMaxDegree = 10;      // the first instance: derivatives up to degree 10, p ≤ 9
+constexpr int kMaxDegreeWide = 17;  // the second: p ≤ 16
+constexpr int kUnrolledWide = 8;    // its degrees unrolled completely (5 and 8 measured the same)
+constexpr int kZeroRows = kMaxDegreeWide + 1;
 /// Whether the M2P of an expansion of order p runs unrolled (derivatives up to degree p + 1).
-constexpr bool covers(int p) { return p + 1 <= kMaxDegree; }
+constexpr bool covers(int p) { return p + 1 <= kMaxDegreeWide; }
 
 constexpr int degree_start(int d) { return kZeroRows + kGap + d * (d + 1) * (d + 2) / 6 + kGap * d * (d + 1) / 2; }
 constexpr int row_start(int r) { return r * (r + 1) / 2 + kGap * r; }
 constexpr int rows(int max_degree) { return degree_start(max_degree + 1); }
 
-// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m. The restrict qualifiers tell the
-// compiler what holds here: the rows written are read through neither `zero` nor Q (without them
-// M2P/7 and M2P/9 ran 15–25 % slower).
-template <int n>
+// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m; kRolled: each row's coefficients
+// in a loop instead of unrolled. The restrict qualifiers tell the compiler what holds here: the
+// rows written are read through neither `zero` nor Q (without them M2P/7 and M2P/9 ran 15–25 %
+// slower).
+template <int n, bool kRolled>
 FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* __restrict zero, const double* rx,
                                    const double* ry, const double* rz, const double* inv_r2,
                                    const double* __restrict Q, double* uu, double* vv, double* ww) {
@@ -372,28 +380,45 @@ FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* __restric
     const double* z2 = r >= 2 ? y2 - 2 * L : zero;
     double* out = Bn + row_start(r) * L;
     const double* q = qn + 3 * (r * (r + 1) / 2);
-#pragma GCC unroll 16
-    for (int j = 0; j <= r; ++j) {
-      const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
+    // The same loop twice: rolled, or unrolled (a shared inline helper cost M2P/9 30 % on the Zen 5).
+    if constexpr (kRolled) {
+#pragma GCC unroll 1
+      for (int j = 0; j <= r; ++j) {
+        const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
 #pragma omp simd
-      for (int t = 0; t < L; ++t) {
-        const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
-        const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
-        out[j * L + t] = bt;
-        uu[t] += bt * qx;
-        vv[t] += bt * qy;
-        ww[t] += bt * qz;
+        for (int t = 0; t < L; ++t) {
+          const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
+          const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
+          out[j * L + t] = bt;
+          uu[t] += bt * qx;
+          vv[t] += bt * qy;
+          ww[t] += bt * qz;
+        }
+      }
+    } else {
+#pragma GCC unroll 16
+      for (int j = 0; j <= r; ++j) {
+        const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
+#pragma omp simd
+        for (int t = 0; t < L; ++t) {
+          const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
+          const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
+          out[j * L + t] = bt;
+          uu[t] += bt * qx;
+          vv[t] += bt * qy;
+          ww[t] += bt * qz;
+        }
       }
     }
     for (int t = 0; t < kGap * L; ++t) out[(r + 1) * L + t] = 0;
   }
 }
 
-template <int... i>
+template <int kRollAbove, int... i>
 FASTWAKE_ALWAYS_INLINE void degrees(std::integer_sequence<int, i...>, int max_degree, double* b, const double* zero,
                                     const double* rx, const double* ry, const double* rz, const double* inv_r2,
                                     const double* Q, double* uu, double* vv, double* ww) {
-  ((i + 2 <= max_degree ? degree<i + 2>(b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww) : void()), ...);
+  ((i + 2 <= max_degree ? degree<i + 2, (i + 2 > kRollAbove)>(b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww) : void()), ...);
 }
 
 // The first 64-byte boundary in b (the M2P's scratch has L − 1 doubles to spare): a row per cache
@@ -404,9 +429,11 @@ inline double* align_rows(double* b) {
   return b + ((64 - a % 64) % 64) / sizeof(double);
 }
 
-// u += Σ_{1 ≤ |m| ≤ D} b_m(r) Q_m per lane, 1 ≤ D ≤ kMaxDegree; b: rows(D) rows of scratch.
-FASTWAKE_CLONES void m2p(int D, const double* rx_, const double* ry_, const double* rz_, const double* Q, double* b,
-                         double* u, double* v, double* w) {
+// u += Σ_{1 ≤ |m| ≤ D} b_m(r) Q_m per lane, 1 ≤ D ≤ kMax; b: rows(D) rows of scratch.
+// The instances: degrees above kRollAbove with rolled rows.
+template <int kMax, int kRollAbove>
+FASTWAKE_ALWAYS_INLINE void m2p_body(int D, const double* rx_, const double* ry_, const double* rz_, const double* Q,
+                                     double* b, double* u, double* v, double* w) {
   alignas(64) double rx[L], ry[L], rz[L], inv_r2[L], uu[L], vv[L], ww[L];
   for (int t = 0; t < L; ++t) {
     rx[t] = rx_[t];
@@ -444,12 +471,21 @@ FASTWAKE_CLONES void m2p(int D, const double* rx_, const double* ry_, const doub
     B1[L + t] = 0;
     B1[(row_start(1) + 2) * L + t] = 0;
   }
-  degrees(std::make_integer_sequence<int, kMaxDegree - 1>{}, D, b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww);
+  degrees<kRollAbove>(std::make_integer_sequence<int, kMax - 1>{}, D, b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww);
   for (int t = 0; t < L; ++t) {
     u[t] = uu[t];
     v[t] = vv[t];
     w[t] = ww[t];
   }
+}
+
+FASTWAKE_CLONES void m2p(int D, const double* rx, const double* ry, const double* rz, const double* Q, double* b,
+                         double* u, double* v, double* w) {
+  m2p_body<kMaxDegree, kMaxDegree>(D, rx, ry, rz, Q, b, u, v, w);
+}
+FASTWAKE_CLONES void m2p_wide(int D, const double* rx, const double* ry, const double* rz, const double* Q,
+                              double* b, double* u, double* v, double* w) {
+  m2p_body<kMaxDegreeWide, kUnrolledWide>(D, rx, ry, rz, Q, b, u, v, w);
 }
 
 }  // namespace unrolled
@@ -538,7 +574,8 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
   }
   const int degree = std::clamp(order, 0, p_) + 1;
   b = unrolled::align_rows(b);
-  if (unrolled::covers(p_)) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
+  if (p_ + 1 <= unrolled::kMaxDegree) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
+  else if (unrolled::covers(p_)) unrolled::m2p_wide(degree, rx, ry, rz, Q, b, u, v, w);
   else taylor_lanes<true>(term_count(degree), derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
 }
 

@@ -51,7 +51,7 @@ struct TreecodeOptions {
 /// Cost of one M2P (SegmentExpansion::evaluate for a block of targets) in exact P2P interactions
 /// per target lane, at expansion order p, truncated to p' ≤ p: m2p_cost_per_call(p) +
 /// m2p_cost_per_term(p) · term_count(p' + 1). Measured with bench/operator_benchmark (the runs:
-/// FmmCosts in fmm/fmm.hpp); p ≤ 9 runs the unrolled recurrence.
+/// FmmCosts in fmm/fmm.hpp); p ≤ 9 runs the unrolled recurrence, p = 10 … 16 its rolled-row instance.
 inline constexpr double m2p_cost_per_term(int order) { return order <= 8 ? 0.16 : (order == 9 ? 0.25 : 0.30); }
 inline constexpr double m2p_cost_per_call(int order) { return order <= 9 ? 4.0 : 5.5; }
 

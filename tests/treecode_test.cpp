@@ -69,13 +69,14 @@ TEST(Expansion, TaylorCoefficientsMatchClosedForms) {
   EXPECT_NEAR(b[size_t(term_index(2, 0, 1))], (-15 * x * x * z / std::pow(R, 7) + 3 * z / std::pow(R, 5)) / 2, 1e-14);
 }
 
-// The M2P (evaluate: unrolled per degree on padded rows up to p = 9, the general recurrence above)
+// The M2P (evaluate: unrolled per degree on padded rows up to p = 9, unrolled rows up to p = 16,
+// the general recurrence above)
 // equals Σ_{1≤|m|≤order+1} b_m Q_m with b from the general recurrence (taylor_coefficients), for
 // random curl forms, every truncation order and a different target in every lane.
 TEST(Expansion, EvaluateSumsTheTaylorCoefficientsAgainstTheCurlForm) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> q(-1.0, 1.0), x(-2.0, 2.0);
-  for (int p : {0, 1, 2, 3, 5, 7, 9, 10, 12, 14}) {
+  for (int p : {0, 1, 2, 3, 5, 7, 9, 10, 12, 14, 16, 17}) {
     const SegmentExpansion e(p);
     std::vector<double> Q(size_t(e.curl_size()));
     for (double& v : Q) v = q(rng);
