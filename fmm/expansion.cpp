@@ -310,7 +310,7 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const d
     }
 }
 
-// The M2P's recurrence unrolled degree by degree (evaluate, up to derivative degree kMaxDegree).
+// The M2P's recurrence unrolled degree by degree (evaluate, up to derivative degree kMaxDegreeWide).
 // Within degree n, take the multi-indices row by row, r = n − kx = 0 … n, and in a row by
 // j = kz = 0 … r (the graded order of term_index). Then the six terms a coefficient needs sit at
 // fixed offsets from it:
@@ -320,7 +320,7 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const d
 // row followed by kGap zero rows, so the entries a row runs past (j > r − 1, j > r − 2, j − 1 < 0,
 // j − 2 < 0: absent multi-indices) read zeros; rows that do not exist (kx < 1 or < 2, r < 1 or < 2)
 // read a block of zero rows instead. With n a compile-time constant the compiler unrolls a degree
-// completely: no index tables, fixed offsets, the weights −(2n−1)/n and −(n−1)/n as constants,
+// completely (or, for the high degrees of the second instance below, its rows): no index tables, fixed offsets, the weights −(2n−1)/n and −(n−1)/n as constants,
 // and 1/|r|² folded into them once per degree, so a coefficient costs six vector operations
 // (plus three for u += b_m Q_m) instead of eight (plus three) and six index loads.
 // Layout, in rows of kTargetBlock: kZeroRows zero rows, kGap zero rows, then the degree blocks.
@@ -332,12 +332,13 @@ constexpr int kGap = 2;
 // completely. bench/operator_benchmark, alternating binaries on 1 thread: M2P/2…8 1.6–2.3× faster
 // than the indexed recurrence on aligned rows, M2P/9 1.2× (before the restrict qualifiers below,
 // which gained another 8–22 %). Unrolled completely through degree 12, M2P/10 and 11 were 9–10 %
-// faster but M2P/9 7 % slower on the Xeon (≈ 25 KB of code), and on an AMD EPYC (Zen 5) M2P/10 was 20 % slower
-// than the indexed recurrence: so p = 10 … 16 (down to ≈ 1e-9) have their own instance, which
-// unrolls degrees ≤ kUnrolledWide completely and, above, only the rows: each row's coefficients run
-// in a loop with the row's fixed offsets (bench/README.md, "M2P from order 10"): on the Zen 5,
-// M2P/10, 12 and 14 1.7–1.8×, 1.5–1.7× and 1.3–1.5× faster than the indexed recurrence; p ≤ 9 as fast
-// with degrees 7…10 in loops as unrolled (or up to 20 % slower), so that instance stays as it was.
+// faster but M2P/9 7 % slower on the Xeon (≈ 25 KB of code), and on an AMD EPYC (Zen 5) M2P/10
+// was 20 % slower than the indexed recurrence. So p = 10 … 16 (down to ≈ 1e-9) have their own
+// instance, which unrolls degrees ≤ kUnrolledWide completely and, above, only the rows: each row's
+// coefficients run in a loop with the row's fixed offsets (bench/README.md, "M2P from order 10").
+// On the Zen 5: M2P/10, 12 and 14 1.6–1.8×, 1.5–1.7× and 1.3× faster than the indexed recurrence;
+// p ≤ 9 as fast with degrees 7…10 in loops as unrolled, or up to 20 % slower, so that instance
+// stays as it was.
 constexpr int kMaxDegree = 10;      // the first instance: derivatives up to degree 10, p ≤ 9
 constexpr int kMaxDegreeWide = 17;  // the second: p ≤ 16
 constexpr int kUnrolledWide = 8;    // its degrees unrolled completely (5 and 8 measured the same)
