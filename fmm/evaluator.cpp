@@ -33,7 +33,7 @@ namespace {
 constexpr int kBlock = kWideBlock;
 // Sources per pass: the AVX-512 kernel reads 11 arrays of them (end points and the prepared
 // quantities, P2pSources; the other instances also Γ/4π) × 8192 doubles = 704 KiB, inside a core's
-// L2 (2 MiB here). Every thread runs its
+// L2 (2 MiB on the Xeon machines, 1 MiB on Zen 5). Every thread runs its
 // target blocks over one chunk of segments before the next, so a long wake streams from memory
 // once per chunk and thread instead of once per target block (at 10⁶ segments the whole set is
 // 64 MB).

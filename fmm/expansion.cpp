@@ -11,9 +11,11 @@ namespace fastwake {
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define FASTWAKE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #define FASTWAKE_ALWAYS_INLINE inline __attribute__((always_inline))
+#define FASTWAKE_LAMBDA_INLINE __attribute__((always_inline))
 #else
 #define FASTWAKE_CLONES
 #define FASTWAKE_ALWAYS_INLINE inline
+#define FASTWAKE_LAMBDA_INLINE
 #endif
 
 void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weights) {
@@ -381,35 +383,27 @@ FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* __restric
     const double* z2 = r >= 2 ? y2 - 2 * L : zero;
     double* out = Bn + row_start(r) * L;
     const double* q = qn + 3 * (r * (r + 1) / 2);
-    // The same loop twice: rolled, or unrolled (a shared inline helper cost M2P/9 30 % on the Zen 5).
+    // Coefficient j of the row. One lambda for both loops: it captures the locals, so the compiler
+    // sees what it saw in the loop written out (a free function taking the row pointers as
+    // parameters cost M2P/9 30 % on the Zen 5; this lambda measured the same as the loop).
+    auto coefficient = [&](int j) FASTWAKE_LAMBDA_INLINE {
+      const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
+#pragma omp simd
+      for (int t = 0; t < L; ++t) {
+        const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
+        const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
+        out[j * L + t] = bt;
+        uu[t] += bt * qx;
+        vv[t] += bt * qy;
+        ww[t] += bt * qz;
+      }
+    };
     if constexpr (kRolled) {
 #pragma GCC unroll 1
-      for (int j = 0; j <= r; ++j) {
-        const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
-#pragma omp simd
-        for (int t = 0; t < L; ++t) {
-          const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
-          const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
-          out[j * L + t] = bt;
-          uu[t] += bt * qx;
-          vv[t] += bt * qy;
-          ww[t] += bt * qz;
-        }
-      }
+      for (int j = 0; j <= r; ++j) coefficient(j);
     } else {
 #pragma GCC unroll 16
-      for (int j = 0; j <= r; ++j) {
-        const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
-#pragma omp simd
-        for (int t = 0; t < L; ++t) {
-          const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
-          const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
-          out[j * L + t] = bt;
-          uu[t] += bt * qx;
-          vv[t] += bt * qy;
-          ww[t] += bt * qz;
-        }
-      }
+      for (int j = 0; j <= r; ++j) coefficient(j);
     }
     for (int t = 0; t < kGap * L; ++t) out[(r + 1) * L + t] = 0;
   }

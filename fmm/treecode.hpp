@@ -52,6 +52,8 @@ struct TreecodeOptions {
 /// per target lane, at expansion order p, truncated to p' ≤ p: m2p_cost_per_call(p) +
 /// m2p_cost_per_term(p) · term_count(p' + 1). Measured with bench/operator_benchmark (the runs:
 /// FmmCosts in fmm/fmm.hpp); p ≤ 9 runs the unrolled recurrence, p = 10 … 16 its rolled-row instance.
+/// The weights from p = 10 on were measured on the Xeon with the indexed recurrence, before that
+/// instance; on the Zen 5 it runs at ≈ 0.18 per term (bench/README.md, "M2P from order 10").
 inline constexpr double m2p_cost_per_term(int order) { return order <= 8 ? 0.16 : (order == 9 ? 0.25 : 0.30); }
 inline constexpr double m2p_cost_per_call(int order) { return order <= 9 ? 4.0 : 5.5; }
 
