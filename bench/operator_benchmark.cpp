@@ -64,7 +64,7 @@ std::vector<double> curl_form(const SegmentExpansion& e, unsigned seed) {
   const Segments s = random_segments(48, seed);
   std::vector<double> M(size_t(e.moment_size()), 0.0), Q(size_t(e.curl_size())), scratch(size_t(e.moment_scratch_size()));
   e.p2m(SegmentRange::of(s, 0, s.size()), Vec3(0.1, 0.1, 0.1), M.data(), scratch.data());
-  e.curl_form(M.data(), Q.data());
+  e.curl_form(M.data(), Q.data(), scratch.data());
   return Q;
 }
 

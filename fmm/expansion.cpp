@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace fastwake {
@@ -51,7 +52,8 @@ void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weig
 }
 
 SegmentExpansion::SegmentExpansion(int order) : p_(order) {
-  if (order < 0) throw std::invalid_argument("SegmentExpansion: order must be non-negative");
+  if (order < 0 || order > kMaxOrder)
+    throw std::invalid_argument("SegmentExpansion: order must be in 0 … " + std::to_string(kMaxOrder));
   gauss_legendre((p_ + 2) / 2, gl_nodes_, gl_weights_);
   const int nd = derivative_terms();
   kx_.resize(static_cast<size_t>(nd));
@@ -92,18 +94,23 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
                           factorial_[static_cast<size_t>(kz_[i])];
   inv_index_factorial_.resize(index_factorial_.size());
   for (size_t i = 0; i < index_factorial_.size(); ++i) inv_index_factorial_[i] = 1.0 / index_factorial_[i];
-  // M2L pairs (j, m) with |j| ≤ p, 1 ≤ |m| ≤ p + 1 − |j|, grouped by j.
+  // M2L pairs (j, m) with |j| ≤ p, 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the folded curl form), grouped by j.
   m2l_begin_.assign(1, 0);
   for (int j = 0; j < local_terms(); ++j) {
     const auto ju = static_cast<size_t>(j);
     for (int m = 1; m < nd; ++m) {
       const auto mu = static_cast<size_t>(m);
-      if (kx_[ju] + ky_[ju] + kz_[ju] + kx_[mu] + ky_[mu] + kz_[mu] > p_ + 1) continue;
-      m2l_m_.push_back(m);
+      if (kz_[mu] >= 2 || kx_[ju] + ky_[ju] + kz_[ju] + kx_[mu] + ky_[mu] + kz_[mu] > p_ + 1) continue;
+      m2l_m_.push_back(harmonic_term_index(kx_[mu], ky_[mu], kz_[mu]));
       m2l_n_.push_back(term_index(kx_[ju] + kx_[mu], ky_[ju] + ky_[mu], kz_[ju] + kz_[mu]));
     }
     m2l_begin_.push_back(static_cast<int>(m2l_m_.size()));
   }
+  harmonic_graded_.resize(static_cast<size_t>(harmonic_term_count(p_ + 1)));
+  for (int m = 0; m < nd; ++m)
+    if (kz_[static_cast<size_t>(m)] <= 1)
+      harmonic_graded_[static_cast<size_t>(
+          harmonic_term_index(kx_[static_cast<size_t>(m)], ky_[static_cast<size_t>(m)], kz_[static_cast<size_t>(m)]))] = m;
 }
 
 namespace {
@@ -140,7 +147,7 @@ FASTWAKE_CLONES void p2m_points(int nm, const int* kx, const int* ky, const int*
 
 int SegmentExpansion::moment_scratch_size() const {
   const int npt = kP2MChunk * static_cast<int>(gl_nodes_.size());
-  return std::max((3 * (p_ + 1) + 3) * npt, 2 * moment_size() + 3 * (p_ + 1));
+  return std::max({(3 * (p_ + 1) + 3) * npt, 2 * moment_size() + 3 * (p_ + 1), 3 * derivative_terms()});
 }
 
 void SegmentExpansion::p2m(const SegmentRange& s, const Vec3& c, double* M, double* pw) const {
@@ -219,9 +226,10 @@ void SegmentExpansion::m2m(const double* child, const Vec3& cc, const Vec3& pc, 
   shift_axes(child, cc - pc, false, parent, scratch);
 }
 
-void SegmentExpansion::curl_form(const double* M, double* Q) const {
+void SegmentExpansion::curl_form(const double* M, double* Qc, double* scratch) const {
   const int nm = moment_terms();
-  for (int i = 0; i < curl_size(); ++i) Q[i] = 0;
+  double* Q = scratch;  // over every multi-index, graded order
+  for (int i = 0; i < 3 * derivative_terms(); ++i) Q[i] = 0;
   for (int i = 0; i < nm; ++i) {
     const auto k = static_cast<size_t>(i);
     const int x = kx_[k], y = ky_[k], z = kz_[k];
@@ -249,25 +257,47 @@ void SegmentExpansion::curl_form(const double* M, double* Q) const {
       q[1] += s * mx;
     }
   }
+  fold_harmonic(Q);
+  for (size_t h = 0; h < harmonic_graded_.size(); ++h)
+    for (size_t c = 0; c < 3; ++c) Qc[3 * h + c] = Q[3 * static_cast<size_t>(harmonic_graded_[h]) + c];
+}
+
+void SegmentExpansion::fold_harmonic(double* Q) const {
+  // b_m for m_z ≥ 2 through the harmonic relation of 1/|r| (Σ_i ∂²_i ∂^k (1/|r|) = 0, k = m − 2e_z):
+  //   b_m = −[(m_x + 2)(m_x + 1) b_{m−2e_z+2e_x} + (m_y + 2)(m_y + 1) b_{m−2e_z+2e_y}] / (m_z (m_z − 1)),
+  // so Q_m moves onto those two terms of the same degree. From the highest m_z down, every Q_m with
+  // m_z ≥ 2 ends on m_z ∈ {0, 1}. Exact for any sum Σ_m Q_m ∂^m g with g harmonic: the M2P
+  // (g = 1/|r|) and the M2L (g = ∂^j (1/|r|)), and to every truncated degree (a degree maps onto
+  // itself).
+  for (int z = p_ + 1; z >= 2; --z)
+    for (int n = z; n <= p_ + 1; ++n)
+      for (int x = n - z; x >= 0; --x) {
+        const int y = n - z - x;
+        double* q = Q + 3 * term_index(x, y, z);
+        double* qx = Q + 3 * term_index(x + 2, y, z - 2);
+        double* qy = Q + 3 * term_index(x, y + 2, z - 2);
+        const double cx = (x + 2.0) * (x + 1) / (z * (z - 1.0)), cy = (y + 2.0) * (y + 1) / (z * (z - 1.0));
+        for (int c = 0; c < 3; ++c) {
+          qx[c] -= cx * q[c];
+          qy[c] -= cy * q[c];
+          q[c] = 0;
+        }
+      }
 }
 
 namespace {
 
 // The Taylor coefficients b_m(r), |m| < nd, for one r per lane (rows of kTargetBlock in b, plus the
-// zero sentinel row nd), SIMD over the lanes: the recurrence of the file comment.
+// zero sentinel row nd), SIMD over the lanes: the recurrence of the file comment, over every
+// multi-index (the M2L needs them all: D_{m+j} for any j).
 // `sentinel` is the row the down offsets point to for absent indices (derivative_terms()); nd may
-// be smaller (a truncated expansion: the graded order keeps lower degrees first).
-// kSum (the M2P): also u += Σ_m b_m Q_m per lane, each b_m added while it is still in registers
-// (measured 4–6 % faster than a second pass over b).
+// be smaller (the graded order keeps lower degrees first).
 // The lanes' r and 1/r² are copied to locals, which the stores to b cannot alias, so they stay in
 // registers through the recurrence; the offsets come pre-scaled, six per term from one table.
-template <bool kSum>
 FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const double* ca_, const double* cb_,
-                                  const double* rx_, const double* ry_, const double* rz_, double* b,
-                                  const double* Q = nullptr, double* u = nullptr, double* v = nullptr,
-                                  double* w = nullptr) {
+                                  const double* rx_, const double* ry_, const double* rz_, double* b) {
   constexpr int L = kTargetBlock;
-  alignas(64) double rx[L], ry[L], rz[L], inv_r2[L], uu[L] = {}, vv[L] = {}, ww[L] = {};
+  alignas(64) double rx[L], ry[L], rz[L], inv_r2[L];
   for (int t = 0; t < L; ++t) {
     rx[t] = rx_[t];
     ry[t] = ry_[t];
@@ -275,11 +305,6 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const d
     inv_r2[t] = 1.0 / (rx[t] * rx[t] + ry[t] * ry[t] + rz[t] * rz[t]);
     b[t] = std::sqrt(inv_r2[t]);
     b[sentinel * L + t] = 0;  // the sentinel row for absent k − e_i, k − 2e_i
-    if constexpr (kSum) {
-      uu[t] = u[t];
-      vv[t] = v[t];
-      ww[t] = w[t];
-    }
   }
   for (int m = 1; m < nd; ++m) {
     const int* o = down + 6 * m;
@@ -291,79 +316,49 @@ FASTWAKE_CLONES void taylor_lanes(int nd, int sentinel, const int* down, const d
     const double* b2z = b + o[5];
     double* bm = b + m * L;
     const double ca = ca_[m], cb = cb_[m];
-    const double qx = kSum ? Q[3 * m + 0] : 0, qy = kSum ? Q[3 * m + 1] : 0, qz = kSum ? Q[3 * m + 2] : 0;
 #pragma omp simd
-    for (int t = 0; t < L; ++t) {
-      const double bt =
-          (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
-      bm[t] = bt;
-      if constexpr (kSum) {
-        uu[t] += bt * qx;
-        vv[t] += bt * qy;
-        ww[t] += bt * qz;
-      }
-    }
+    for (int t = 0; t < L; ++t)
+      bm[t] = (ca * (rx[t] * b1x[t] + ry[t] * b1y[t] + rz[t] * b1z[t]) + cb * (b2x[t] + b2y[t] + b2z[t])) * inv_r2[t];
   }
-  if constexpr (kSum)
-    for (int t = 0; t < L; ++t) {
-      u[t] = uu[t];
-      v[t] = vv[t];
-      w[t] = ww[t];
-    }
 }
 
-// The M2P's recurrence unrolled degree by degree (evaluate, up to derivative degree kMaxDegreeWide).
-// Within degree n, take the multi-indices row by row, r = n − kx = 0 … n, and in a row by
-// j = kz = 0 … r (the graded order of term_index). Then the six terms a coefficient needs sit at
-// fixed offsets from it:
-//   k − e_x at (n − 1, r, j),  k − e_y at (n − 1, r − 1, j),  k − e_z at (n − 1, r − 1, j − 1),
-//   k − 2e_x at (n − 2, r, j), k − 2e_y at (n − 2, r − 2, j), k − 2e_z at (n − 2, r − 2, j − 2),
-// so each row of coefficients reads six rows of earlier degrees in step. The scratch keeps every
-// row followed by kGap zero rows, so the entries a row runs past (j > r − 1, j > r − 2, j − 1 < 0,
-// j − 2 < 0: absent multi-indices) read zeros; rows that do not exist (kx < 1 or < 2, r < 1 or < 2)
-// read a block of zero rows instead. With n a compile-time constant the compiler unrolls a degree
-// completely (or, for the high degrees of the second instance below, its rows): no index tables, fixed offsets, the weights −(2n−1)/n and −(n−1)/n as constants,
-// and 1/|r|² folded into them once per degree, so a coefficient costs six vector operations
-// (plus three for u += b_m Q_m) instead of eight (plus three) and six index loads.
-// Layout, in rows of kTargetBlock: kZeroRows zero rows, kGap zero rows, then the degree blocks.
-namespace unrolled {
+// The M2P on the harmonic subset (evaluate, up to derivative degree kMaxDegree). The curl form is
+// folded onto the multi-indices with kz ≤ 1 (curl_form), so the M2P needs b_k for those only: 2n + 1
+// per degree n instead of (n + 1)(n + 2)/2, (p + 2)² in all against term_count(p + 1) (144 against
+// 364 at p = 10). The recurrence closes on that subset: for kz ≤ 1, k − e_z has kz = 0 and
+// k − 2e_z does not exist, so no coefficient with kz ≥ 2 is ever needed.
+// Within degree n take the rows r = n − kx = 0 … n, each with j = kz = 0, 1 (row 0 has no j = 1;
+// its slot holds a zero). Then the five terms a coefficient needs sit at fixed offsets from it:
+//   k − e_x at (n − 1, r, j),  k − e_y at (n − 1, r − 1, j),  k − e_z at (n − 1, r − 1, 0) (j = 1),
+//   k − 2e_x at (n − 2, r, j), k − 2e_y at (n − 2, r − 2, j).
+// The scratch keeps every degree block followed by four zero entries (rows n + 1 and n + 2), and
+// four before degree 0, so absent multi-indices (kx < 1 or < 2: rows past the block; ky < 1 or < 2:
+// rows before it) read zeros. With n a compile-time constant the compiler unrolls a degree (no
+// index tables, the weights −(2n−1)/n and −(n−1)/n as constants, 1/|r|² folded into them once per
+// degree): a coefficient costs four or five vector operations plus three for u += b_m Q_m.
+// Layout, in entries of kTargetBlock doubles: four zero entries, then per degree n its 2(n + 1)
+// entries (row r, slot j at 2r + j) and four zero entries.
+namespace harmonic {
 
 constexpr int L = kTargetBlock;
-constexpr int kGap = 2;
-// Two instances. p ≤ 9 (tolerances from ≈ 1e-5 up at the default θ): every degree unrolled
-// completely. bench/operator_benchmark, alternating binaries on 1 thread: M2P/2…8 1.6–2.3× faster
-// than the indexed recurrence on aligned rows, M2P/9 1.2× (before the restrict qualifiers below,
-// which gained another 8–22 %). Unrolled completely through degree 12, M2P/10 and 11 were 9–10 %
-// faster but M2P/9 7 % slower on the Xeon (≈ 25 KB of code), and on an AMD EPYC (Zen 5) M2P/10
-// was 20 % slower than the indexed recurrence. So p = 10 … 16 (down to ≈ 1e-9) have their own
-// instance, which unrolls degrees ≤ kUnrolledWide completely and, above, only the rows: each row's
-// coefficients run in a loop with the row's fixed offsets (bench/README.md, "M2P from order 10").
-// On the Zen 5: M2P/10, 12 and 14 1.6–1.8×, 1.5–1.7× and 1.3× faster than the indexed recurrence;
-// p ≤ 9 as fast with degrees 7…10 in loops as unrolled, or up to 20 % slower, so that instance
-// stays as it was.
-constexpr int kMaxDegree = 10;      // the first instance: derivatives up to degree 10, p ≤ 9
-constexpr int kMaxDegreeWide = 17;  // the second: p ≤ 16
-constexpr int kUnrolledWide = 8;    // its degrees unrolled completely (5 and 8 measured the same)
-constexpr int kZeroRows = kMaxDegreeWide + 1;
-/// Whether the M2P of an expansion of order p runs unrolled (derivatives up to degree p + 1).
-constexpr bool covers(int p) { return p + 1 <= kMaxDegreeWide; }
+constexpr int kMaxDegree = SegmentExpansion::kMaxOrder + 1;
+constexpr int kUnrolled = 17;   // degrees unrolled completely (p ≤ 16: down to ≈ 1e-9 at the default
+                                // θ); above, each degree's rows in a loop
+constexpr int kLead = 4;
+constexpr int start(int n) { return kLead + n * n + 5 * n; }
+constexpr int entries(int max_degree) { return start(max_degree + 1); }
 
-constexpr int degree_start(int d) { return kZeroRows + kGap + d * (d + 1) * (d + 2) / 6 + kGap * d * (d + 1) / 2; }
-constexpr int row_start(int r) { return r * (r + 1) / 2 + kGap * r; }
-constexpr int rows(int max_degree) { return degree_start(max_degree + 1); }
-
-// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m; kRolled: each row's coefficients
-// in a loop instead of unrolled. The restrict qualifiers tell the compiler what holds here: the
-// rows written are read through neither `zero` nor Q (without them M2P/7 and M2P/9 ran 15–25 %
-// slower).
+// Degree n ≥ 2 of the coefficients, and u += b_m Q_m for its m; kRolled: its rows in a loop. The
+// restrict qualifiers tell the compiler what holds here: the entries written are not read through
+// Q (without them the earlier, full-set instance ran 15–25 % slower at M2P/7 and 9).
 template <int n, bool kRolled>
-FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* __restrict zero, const double* rx,
-                                   const double* ry, const double* rz, const double* inv_r2,
-                                   const double* __restrict Q, double* uu, double* vv, double* ww) {
+FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* rx, const double* ry, const double* rz,
+                                   const double* inv_r2, const double* __restrict Q, double* uu, double* vv,
+                                   double* ww) {
   constexpr double ca = -(2.0 * n - 1) / n, cb = -(n - 1.0) / n;
-  const double* B1 = b + degree_start(n - 1) * L;
-  const double* B2 = b + degree_start(n - 2) * L;
-  double* Bn = b + degree_start(n) * L;
+  const double* B1 = b + start(n - 1) * L;
+  const double* B2 = b + start(n - 2) * L;
+  double* Bn = b + start(n) * L;
   alignas(64) double ax[L], ay[L], az[L], bb[L];
   for (int t = 0; t < L; ++t) {
     const double a = ca * inv_r2[t];
@@ -372,63 +367,68 @@ FASTWAKE_ALWAYS_INLINE void degree(double* __restrict b, const double* __restric
     az[t] = a * rz[t];
     bb[t] = cb * inv_r2[t];
   }
-  const double* qn = Q + 3 * term_index(n, 0, 0);
-#pragma GCC unroll 16
-  for (int r = 0; r <= n; ++r) {
-    const double* x1 = r <= n - 1 ? B1 + row_start(r) * L : zero;
-    const double* y1 = r >= 1 ? B1 + row_start(r - 1) * L : zero;
-    const double* z1 = r >= 1 ? y1 - L : zero;
-    const double* x2 = r <= n - 2 ? B2 + row_start(r) * L : zero;
-    const double* y2 = r >= 2 ? B2 + row_start(r - 2) * L : zero;
-    const double* z2 = r >= 2 ? y2 - 2 * L : zero;
-    double* out = Bn + row_start(r) * L;
-    const double* q = qn + 3 * (r * (r + 1) / 2);
-    // Coefficient j of the row. One lambda for both loops: it captures the locals, so the compiler
-    // sees what it saw in the loop written out (a free function taking the row pointers as
-    // parameters cost M2P/9 30 % on the Zen 5; this lambda measured the same as the loop).
-    auto coefficient = [&](int j) FASTWAKE_LAMBDA_INLINE {
-      const double qx = q[3 * j], qy = q[3 * j + 1], qz = q[3 * j + 2];
+  const double* qn = Q + 3 * harmonic_term_index(n, 0, 0);
+  // Row r's coefficient j (the folded Q's row r ≥ 1 holds j = 0, 1 at 2r − 1 + j, row 0 its j = 0).
+  auto coefficient = [&](int r, auto j_constant) FASTWAKE_LAMBDA_INLINE {
+    constexpr int j = decltype(j_constant)::value;
+    const double* x1 = B1 + (2 * r + j) * L;  // (n − 1, r, j)
+    const double* y1 = x1 - 2 * L;            // (n − 1, r − 1, j)
+    const double* z1 = B1 + (2 * r - 2) * L;  // (n − 1, r − 1, 0), read for j = 1 only
+    const double* x2 = B2 + (2 * r + j) * L;  // (n − 2, r, j)
+    const double* y2 = x2 - 4 * L;            // (n − 2, r − 2, j)
+    double* out = Bn + (2 * r + j) * L;
+    const double* q = qn + 3 * (r == 0 ? 0 : 2 * r - 1 + j);
+    const double qx = q[0], qy = q[1], qz = q[2];
 #pragma omp simd
-      for (int t = 0; t < L; ++t) {
-        const double s2 = x2[j * L + t] + y2[j * L + t] + z2[j * L + t];
-        const double bt = ax[t] * x1[j * L + t] + ay[t] * y1[j * L + t] + az[t] * z1[j * L + t] + bb[t] * s2;
-        out[j * L + t] = bt;
-        uu[t] += bt * qx;
-        vv[t] += bt * qy;
-        ww[t] += bt * qz;
-      }
-    };
-    if constexpr (kRolled) {
-#pragma GCC unroll 1
-      for (int j = 0; j <= r; ++j) coefficient(j);
-    } else {
-#pragma GCC unroll 16
-      for (int j = 0; j <= r; ++j) coefficient(j);
+    for (int t = 0; t < L; ++t) {
+      double bt = ax[t] * x1[t] + ay[t] * y1[t] + bb[t] * (x2[t] + y2[t]);
+      if constexpr (j == 1) bt += az[t] * z1[t];
+      out[t] = bt;
+      uu[t] += bt * qx;
+      vv[t] += bt * qy;
+      ww[t] += bt * qz;
     }
-    for (int t = 0; t < kGap * L; ++t) out[(r + 1) * L + t] = 0;
+  };
+  using J0 = std::integral_constant<int, 0>;
+  using J1 = std::integral_constant<int, 1>;
+  coefficient(0, J0{});
+  for (int t = 0; t < L; ++t) Bn[L + t] = 0;  // row 0 has no j = 1
+  if constexpr (kRolled) {
+#pragma GCC unroll 1
+    for (int r = 1; r <= n; ++r) {
+      coefficient(r, J0{});
+      coefficient(r, J1{});
+    }
+  } else {
+#pragma GCC unroll 32
+    for (int r = 1; r <= n; ++r) {
+      coefficient(r, J0{});
+      coefficient(r, J1{});
+    }
   }
+  for (int t = 0; t < 4 * L; ++t) Bn[2 * (n + 1) * L + t] = 0;
 }
 
-template <int kRollAbove, int... i>
-FASTWAKE_ALWAYS_INLINE void degrees(std::integer_sequence<int, i...>, int max_degree, double* b, const double* zero,
-                                    const double* rx, const double* ry, const double* rz, const double* inv_r2,
-                                    const double* Q, double* uu, double* vv, double* ww) {
-  ((i + 2 <= max_degree ? degree<i + 2, (i + 2 > kRollAbove)>(b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww) : void()), ...);
+template <int... i>
+FASTWAKE_ALWAYS_INLINE void degrees(std::integer_sequence<int, i...>, int max_degree, double* b, const double* rx,
+                                    const double* ry, const double* rz, const double* inv_r2, const double* Q,
+                                    double* uu, double* vv, double* ww) {
+  ((i + 2 <= max_degree ? degree<i + 2, (i + 2 > kUnrolled)>(b, rx, ry, rz, inv_r2, Q, uu, vv, ww) : void()), ...);
 }
 
-// The first 64-byte boundary in b (the M2P's scratch has L − 1 doubles to spare): a row per cache
-// line, so no load of a row is split across two lines. The indexed recurrence ran 1.25–1.35× faster
-// on aligned rows than on a std::vector's (M2P/12 and M2P/14 of bench/operator_benchmark).
+// The first 64-byte boundary in b (the M2P's scratch has L − 1 doubles to spare): an entry per cache
+// line, so no load of an entry is split across two lines. The earlier indexed recurrence ran
+// 1.25–1.35× faster on aligned rows than on a std::vector's (M2P/12 and M2P/14 of
+// bench/operator_benchmark).
 inline double* align_rows(double* b) {
   const auto a = reinterpret_cast<std::uintptr_t>(b);
   return b + ((64 - a % 64) % 64) / sizeof(double);
 }
 
-// u += Σ_{1 ≤ |m| ≤ D} b_m(r) Q_m per lane, 1 ≤ D ≤ kMax; b: rows(D) rows of scratch.
-// The instances: degrees above kRollAbove with rolled rows.
-template <int kMax, int kRollAbove>
-FASTWAKE_ALWAYS_INLINE void m2p_body(int D, const double* rx_, const double* ry_, const double* rz_, const double* Q,
-                                     double* b, double* u, double* v, double* w) {
+// u += Σ_{1 ≤ |m| ≤ D, m_z ≤ 1} b_m(r) Q_m per lane, 1 ≤ D ≤ kMaxDegree; b: entries(D) entries of
+// scratch.
+FASTWAKE_CLONES void m2p(int D, const double* rx_, const double* ry_, const double* rz_, const double* Q, double* b,
+                         double* u, double* v, double* w) {
   alignas(64) double rx[L], ry[L], rz[L], inv_r2[L], uu[L], vv[L], ww[L];
   for (int t = 0; t < L; ++t) {
     rx[t] = rx_[t];
@@ -439,19 +439,18 @@ FASTWAKE_ALWAYS_INLINE void m2p_body(int D, const double* rx_, const double* ry_
     vv[t] = v[t];
     ww[t] = w[t];
   }
-  const double* zero = b;
-  for (int i = 0; i < (D + 1) * L; ++i) b[i] = 0;                         // rows a row of degree ≤ D reads
-  for (int i = 0; i < kGap * L; ++i) b[kZeroRows * L + i] = 0;               // before degree 0
-  double* B0 = b + degree_start(0) * L;                                   // b_0 = 1/|r|
+  for (int i = 0; i < kLead * L; ++i) b[i] = 0;
+  double* B0 = b + start(0) * L;  // b_0 = 1/|r|, its empty slot and the four zero entries
   for (int t = 0; t < L; ++t) B0[t] = std::sqrt(inv_r2[t]);
-  for (int t = 0; t < kGap * L; ++t) B0[L + t] = 0;
-  double* B1 = b + degree_start(1) * L;  // b_{e_i} = −r_i/|r|³: rows (1,0,0) | (0,1,0) (0,0,1)
+  for (int t = 0; t < 5 * L; ++t) B0[L + t] = 0;
+  double* B1 = b + start(1) * L;  // b_{e_i} = −r_i/|r|³: row 0 (1,0,0) | row 1 (0,1,0) (0,0,1)
   for (int t = 0; t < L; ++t) {
     const double s = -B0[t] * inv_r2[t];
     const double bx = s * rx[t], by = s * ry[t], bz = s * rz[t];
     B1[t] = bx;
-    B1[row_start(1) * L + t] = by;
-    B1[(row_start(1) + 1) * L + t] = bz;
+    B1[L + t] = 0;
+    B1[2 * L + t] = by;
+    B1[3 * L + t] = bz;
     uu[t] += bx * Q[3];
     vv[t] += bx * Q[4];
     ww[t] += bx * Q[5];
@@ -462,11 +461,8 @@ FASTWAKE_ALWAYS_INLINE void m2p_body(int D, const double* rx_, const double* ry_
     vv[t] += bz * Q[10];
     ww[t] += bz * Q[11];
   }
-  for (int t = 0; t < kGap * L; ++t) {
-    B1[L + t] = 0;
-    B1[(row_start(1) + 2) * L + t] = 0;
-  }
-  degrees<kRollAbove>(std::make_integer_sequence<int, kMax - 1>{}, D, b, zero, rx, ry, rz, inv_r2, Q, uu, vv, ww);
+  for (int t = 0; t < 4 * L; ++t) B1[4 * L + t] = 0;
+  degrees(std::make_integer_sequence<int, kMaxDegree - 1>{}, D, b, rx, ry, rz, inv_r2, Q, uu, vv, ww);
   for (int t = 0; t < L; ++t) {
     u[t] = uu[t];
     v[t] = vv[t];
@@ -474,16 +470,7 @@ FASTWAKE_ALWAYS_INLINE void m2p_body(int D, const double* rx_, const double* ry_
   }
 }
 
-FASTWAKE_CLONES void m2p(int D, const double* rx, const double* ry, const double* rz, const double* Q, double* b,
-                         double* u, double* v, double* w) {
-  m2p_body<kMaxDegree, kMaxDegree>(D, rx, ry, rz, Q, b, u, v, w);
-}
-FASTWAKE_CLONES void m2p_wide(int D, const double* rx, const double* ry, const double* rz, const double* Q,
-                              double* b, double* u, double* v, double* w) {
-  m2p_body<kMaxDegreeWide, kUnrolledWide>(D, rx, ry, rz, Q, b, u, v, w);
-}
-
-}  // namespace unrolled
+}  // namespace harmonic
 
 // U_j += (1/j!) Σ_m D_{m+j} Q̃_m for the lanes' sources, then summed over the lanes in lane order.
 // D: derivative rows (kTargetBlock each), qt: Q̃ rows [3m + component][lane].
@@ -568,23 +555,20 @@ void SegmentExpansion::evaluate(const double* Q, const Vec3& c, const double* tx
     rz[t] = tz[t] - c.z();
   }
   const int degree = std::clamp(order, 0, p_) + 1;
-  b = unrolled::align_rows(b);
-  if (p_ + 1 <= unrolled::kMaxDegree) unrolled::m2p(degree, rx, ry, rz, Q, b, u, v, w);
-  else if (unrolled::covers(p_)) unrolled::m2p_wide(degree, rx, ry, rz, Q, b, u, v, w);
-  else taylor_lanes<true>(term_count(degree), derivative_terms(), down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b, Q, u, v, w);
+  harmonic::m2p(degree, rx, ry, rz, Q, harmonic::align_rows(b), u, v, w);
 }
 
 int SegmentExpansion::evaluate_scratch_size() const {
-  if (unrolled::covers(p_)) return unrolled::rows(p_ + 1) * kTargetBlock + kTargetBlock - 1;
-  return (derivative_terms() + 1) * kTargetBlock + kTargetBlock - 1;
+  return harmonic::entries(p_ + 1) * kTargetBlock + kTargetBlock - 1;
 }
 
 void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U,
                            double* scratch) const {
   constexpr int L = kTargetBlock;
   const int nd = derivative_terms();
+  const int nh = harmonic_term_count(p_ + 1);
   double* D = scratch;                                    // (nd + 1) rows
-  double* qt = scratch + static_cast<size_t>(nd + 1) * L;  // 3·nd rows
+  double* qt = scratch + static_cast<size_t>(nd + 1) * L;  // 3·nh rows
   alignas(64) double rx[L], ry[L], rz[L];
   for (int t = 0; t < L; ++t) {
     const Vec3 r = t < count ? Vec3(z - centres[t]) : Vec3(1, 0, 0);  // idle lanes: finite, Q̃ = 0
@@ -592,12 +576,15 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
     ry[t] = r.y();
     rz[t] = r.z();
   }
-  taylor_lanes<false>(nd, nd, down_.data(), ca_.data(), cb_.data(), rx, ry, rz, D);
+  taylor_lanes(nd, nd, down_.data(), ca_.data(), cb_.data(), rx, ry, rz, D);
   for (int m = 0; m < nd; ++m) {
-    const double f = index_factorial_[static_cast<size_t>(m)], inv = inv_index_factorial_[static_cast<size_t>(m)];
+    const double f = index_factorial_[static_cast<size_t>(m)];
     for (int t = 0; t < L; ++t) D[m * L + t] *= f;  // D_n = n! b_n
+  }
+  for (int h = 0; h < nh; ++h) {
+    const double inv = inv_index_factorial_[static_cast<size_t>(harmonic_graded_[static_cast<size_t>(h)])];
     for (int c = 0; c < 3; ++c)
-      for (int t = 0; t < L; ++t) qt[(3 * m + c) * L + t] = t < count ? Q[t][3 * m + c] * inv : 0.0;
+      for (int t = 0; t < L; ++t) qt[(3 * h + c) * L + t] = t < count ? Q[t][3 * h + c] * inv : 0.0;
   }
   m2l_pairs(local_terms(), m2l_begin_.data(), m2l_m_.data(), m2l_n_.data(), inv_index_factorial_.data(), D, qt, U);
 }
@@ -625,8 +612,9 @@ Vec3 SegmentExpansion::local_velocity(const double* U, const Vec3& z, const Vec3
 }
 
 Vec3 SegmentExpansion::velocity(const double* M, const Vec3& centre, const Vec3& x) const {
-  std::vector<double> Q(static_cast<size_t>(curl_size())), scratch(static_cast<size_t>(evaluate_scratch_size()));
-  curl_form(M, Q.data());
+  std::vector<double> Q(static_cast<size_t>(curl_size())),
+      scratch(static_cast<size_t>(std::max(evaluate_scratch_size(), moment_scratch_size())));
+  curl_form(M, Q.data(), scratch.data());
   double tx[kTargetBlock], ty[kTargetBlock], tz[kTargetBlock], u[kTargetBlock] = {}, v[kTargetBlock] = {},
       w[kTargetBlock] = {};
   for (int t = 0; t < kTargetBlock; ++t) {
@@ -648,7 +636,7 @@ std::vector<double> SegmentExpansion::taylor_coefficients(const Vec3& r) const {
     ry[t] = r.y();
     rz[t] = r.z();
   }
-  taylor_lanes<false>(nd, nd, down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b.data());
+  taylor_lanes(nd, nd, down_.data(), ca_.data(), cb_.data(), rx, ry, rz, b.data());
   std::vector<double> out(static_cast<size_t>(derivative_terms()));
   for (int m = 0; m < derivative_terms(); ++m) out[static_cast<size_t>(m)] = b[static_cast<size_t>(m * kTargetBlock)];
   return out;

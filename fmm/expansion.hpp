@@ -16,8 +16,12 @@
 //
 // For evaluation the moments are folded once per cell into the "curl form" Q (3 numbers per
 // derivative multi-index m, |m| ≤ p + 1): u(x) = Σ_m b_m(r) Q_m, so evaluating a cell at a target
-// costs one recurrence step and three multiply-adds per term. M2M (shift of the moments from a child
-// centre to its parent's) is exact: M'_k = Σ_{l≤k} M_l (c_child − c_parent)^{k−l} / (k − l)!.
+// costs one recurrence step and three multiply-adds per term. Since 1/|r| is harmonic, b_m with
+// m_z ≥ 2 is a combination of b's of the same degree with smaller m_z (fold_harmonic), so Q is
+// folded onto the (p + 2)² multi-indices with m_z ≤ 1 and only those are stored, evaluated (the
+// M2P's recurrence closes on them) and used by M2L: 144 terms instead of 364 at p = 10. M2M (shift
+// of the moments from a child centre to its parent's) is exact:
+// M'_k = Σ_{l≤k} M_l (c_child − c_parent)^{k−l} / (k − l)!.
 //
 // FMM (local expansions of the velocity about a target-cell centre z): with R = z − c and
 // D_n = ∂^n f(R) = n! b_n(R), the velocity near z is the polynomial u(z + ρ) = Σ_{|j|≤p} U_j ρ^j,
@@ -26,9 +30,11 @@
 // exactly the treecode's value at z. L2L re-centres the polynomial exactly (three one-axis binomial
 // shifts, as M2M); L2P evaluates it. M2L runs SIMD over up to kTargetBlock source cells at once.
 //
-// Layouts: moments M: term_count(p) × 3 doubles, [term][component]; curl form Q:
-// term_count(p + 1) × 3, [term][component]; local expansion U: term_count(p) × 3, [term][component]; multi-indices in graded order (|k| = 0, 1, 2, …; within
-// a degree kx descending, then ky descending), index given by term_index().
+// Layouts: moments M: term_count(p) × 3 doubles, [term][component]; local expansion U:
+// term_count(p) × 3, [term][component]; multi-indices in graded order (|k| = 0, 1, 2, …; within a
+// degree kx descending, then ky descending), index given by term_index(). Curl form Q (folded):
+// harmonic_term_count(p + 1) × 3, [term][component], the multi-indices with m_z ≤ 1 in the same
+// order, index given by harmonic_term_index().
 #include <vector>
 
 #include "core/types.hpp"
@@ -39,10 +45,23 @@ namespace fastwake {
 /// Number of multi-indices k with |k| ≤ order.
 inline constexpr int term_count(int order) { return order < 0 ? 0 : (order + 1) * (order + 2) * (order + 3) / 6; }
 
-/// Number of (local term j, curl-form term m) pairs of one M2L at order p: |j| ≤ p, 1 ≤ |m| ≤ p + 1 − |j|.
+/// Number of multi-indices k with |k| ≤ order and k_z ≤ 1 (2n + 1 of each degree n): the terms of
+/// the folded curl form, which the M2P evaluates (SegmentExpansion::fold_harmonic).
+inline constexpr int harmonic_term_count(int order) { return order < 0 ? 0 : (order + 1) * (order + 1); }
+
+/// Position of multi-index (kx, ky, kz), kz ≤ 1, among those with kz ≤ 1 in graded order: degree n
+/// starts at n², and its row r = ky + kz holds (n − r, r, 0) and, for r ≥ 1, (n − r, r − 1, 1).
+inline constexpr int harmonic_term_index(int kx, int ky, int kz) {
+  const int n = kx + ky + kz, r = ky + kz;
+  return r == 0 ? n * n : n * n + 2 * r - 1 + kz;
+}
+
+/// Number of (local term j, curl-form term m) pairs of one M2L at order p: |j| ≤ p,
+/// 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the folded curl form's other terms are zero).
 inline constexpr long m2l_pair_count(int order) {
   long n = 0;
-  for (int d = 0; d <= order; ++d) n += static_cast<long>((d + 1) * (d + 2) / 2) * (term_count(order + 1 - d) - 1);
+  for (int d = 0; d <= order; ++d)
+    n += static_cast<long>((d + 1) * (d + 2) / 2) * (harmonic_term_count(order + 1 - d) - 1);
   return n;
 }
 
@@ -57,7 +76,8 @@ void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weig
 
 class SegmentExpansion {
  public:
-  /// Expansion order p ≥ 0 (moments up to |k| = p, derivatives up to p + 1).
+  static constexpr int kMaxOrder = 40;
+  /// Expansion order 0 ≤ p ≤ kMaxOrder (moments up to |k| = p, derivatives up to p + 1).
   explicit SegmentExpansion(int order);
 
   int order() const { return p_; }
@@ -65,7 +85,7 @@ class SegmentExpansion {
   int derivative_terms() const { return term_count(p_ + 1); }
   /// Doubles per cell for the moments and for the curl form.
   int moment_size() const { return 3 * moment_terms(); }
-  int curl_size() const { return 3 * derivative_terms(); }
+  int curl_size() const { return 3 * harmonic_term_count(p_ + 1); }
   /// Doubles of scratch for p2m / m2m and for evaluate (≈ 1.5 derivative_terms()·lanes up to p = 9,
   /// where the M2P runs unrolled on padded rows; (derivative_terms() + 1)·lanes above; both with
   /// lanes − 1 to spare for aligning the rows to cache lines).
@@ -77,8 +97,13 @@ class SegmentExpansion {
   /// Adds to `parent` (about parent_centre) the moments `child` (about child_centre), shifted (M2M).
   void m2m(const double* child, const Vec3& child_centre, const Vec3& parent_centre, double* parent,
            double* scratch) const;
-  /// Writes the curl form Q of the moments M (includes the 1/(4π)).
-  void curl_form(const double* M, double* Q) const;
+  /// Writes the folded curl form Q (curl_size() doubles) of the moments M (includes the 1/(4π));
+  /// scratch of moment_scratch_size().
+  void curl_form(const double* M, double* Q, double* scratch) const;
+  /// Folds a curl form over every multi-index (3 · derivative_terms() doubles, graded order) onto
+  /// those with m_z ≤ 1 through the harmonic relation of 1/|r|, leaving Σ_m b_m(r) Q_m (and every
+  /// degree's share of it) unchanged and the m_z ≥ 2 entries zero.
+  void fold_harmonic(double* Q) const;
   /// Adds to u, v, w[0..kTargetBlock) the far-field velocity of curl form Q about `centre` at the
   /// block's targets, from the terms of the expansion up to `order` (≤ p; the moments' degree; a
   /// well-separated cell needs fewer, see truncated_order()). Allocation-free; scratch of
@@ -89,7 +114,7 @@ class SegmentExpansion {
   /// FMM: doubles per local expansion, and of scratch for m2l / l2l / l2p.
   int local_terms() const { return term_count(p_); }
   int local_size() const { return 3 * local_terms(); }
-  int local_scratch_size() const { return (4 * derivative_terms() + 1) * kTargetBlock; }
+  int local_scratch_size() const { return (derivative_terms() + 1 + 3 * harmonic_term_count(p_ + 1)) * kTargetBlock; }
   /// Adds to U (about z) the local expansion of the `count` ≤ kTargetBlock curl forms Q[i] about
   /// centres[i] (M2L). Allocation-free; scratch of local_scratch_size().
   void m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U, double* scratch) const;
@@ -124,8 +149,9 @@ class SegmentExpansion {
   std::vector<double> ca_, cb_;           // recurrence weights −(2n−1)/n, −(n−1)/n
   std::vector<double> factorial_;         // 0! … (p + 1)!
   std::vector<double> index_factorial_, inv_index_factorial_;  // k! = kx! ky! kz! per multi-index, 1/k!
-  // M2L pairs grouped by local term j: m2l_begin_[j] … m2l_begin_[j + 1] index m2l_m_ (the curl-form
-  // term m) and m2l_n_ (the derivative term m + j).
+  std::vector<int> harmonic_graded_;      // graded index of each folded curl-form term
+  // M2L pairs grouped by local term j: m2l_begin_[j] … m2l_begin_[j + 1] index m2l_m_ (the folded
+  // curl-form term m, harmonic_term_index) and m2l_n_ (the derivative term m + j, term_index).
   std::vector<int> m2l_begin_, m2l_m_, m2l_n_;
 };
 

@@ -222,7 +222,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
             expansion_.m2m(moments_.data() + static_cast<size_t>(cslot) * ms, scells[static_cast<size_t>(ch)].centre,
                            cell.centre, M, scratch.data());
         }
-        expansion_.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs);
+        expansion_.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs, scratch.data());
       }
     }
   }

@@ -11,7 +11,8 @@ namespace fastwake {
 
 std::string TreecodeOptions::validate() const {
   if (!(tolerance > 0 && tolerance < 1)) return "tolerance must be in (0, 1), got " + std::to_string(tolerance);
-  if (order > 40) return "order must be at most 40, got " + std::to_string(order);
+  if (order > SegmentExpansion::kMaxOrder)
+    return "order must be at most " + std::to_string(SegmentExpansion::kMaxOrder) + ", got " + std::to_string(order);
   if (theta != 0 && !(theta > 0 && theta < 1)) return "theta must be in (0, 1), got " + std::to_string(theta);
   if (!(core_fraction > 0 && core_fraction <= 1))
     return "core_fraction must be in (0, 1], got " + std::to_string(core_fraction);
@@ -146,7 +147,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
                              c.centre, M, scratch.data());
           }
         }
-        expansion_.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs);
+        expansion_.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs, scratch.data());
       }
     }
   }

@@ -69,7 +69,7 @@ inline constexpr double m2p_cost_per_call(int order) { return order <= 9 ? 4.0 :
 /// (p = 4) 19, 12, 8: 0.0111, 0.0108, 0.0105; at 1e-6 (p = 10) 127, 114, 90: 0.0552, 0.0546,
 /// 0.0539. The rule's 30, 12 and 114 are the best or within 2.5 % of it.
 inline int default_min_far_size(int order) {
-  return static_cast<int>(m2p_cost_per_call(order) + m2p_cost_per_term(order) * term_count(order + 1));
+  return static_cast<int>(m2p_cost_per_call(order) + m2p_cost_per_term(order) * harmonic_term_count(order + 1));
 }
 
 /// The lowest order the tolerance picks (both fast evaluators; an explicit `order` may go lower).
@@ -198,7 +198,7 @@ struct VelocityVisitor {
     expansion.evaluate(curl + static_cast<size_t>(slot[ci]) * static_cast<size_t>(expansion.curl_size()), c.centre,
                        tx, ty, tz, scratch, u, v, w, order);
     ++far_evaluations;
-    far_terms += term_count(order + 1);
+    far_terms += harmonic_term_count(order + 1);
   }
   void near(int ci) {
     const OctreeCell& c = tree.cell(ci);

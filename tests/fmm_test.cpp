@@ -54,7 +54,7 @@ TEST(FmmOperators, ChainP2MToL2PFallsGeometricallyWithOrder) {
     std::vector<double> ms(size_t(e.moment_scratch_size())), ls(size_t(e.local_scratch_size()));
     e.p2m(SegmentRange::of(s, 0, 1), leaf, M.data(), ms.data());
     e.m2m(M.data(), leaf, parent, Mp.data(), ms.data());
-    e.curl_form(Mp.data(), Q.data());
+    e.curl_form(Mp.data(), Q.data(), ms.data());
     const double* qs[1] = {Q.data()};
     e.m2l(1, qs, &parent, tparent, U.data(), ls.data());
     e.l2l(U.data(), tparent, tcell, Uc.data(), ls.data());
@@ -83,7 +83,7 @@ TEST(FmmOperators, BatchedM2LEqualsSingleOnesAndItsConstantTermIsTheMultipole) {
     const Vec3 c(0.1 * i, 0.05 * i, -0.02 * i);
     std::vector<double> M(size_t(e.moment_size()), 0.0), Q(size_t(e.curl_size()));
     e.p2m(SegmentRange::of(p.segments, size_t(10 * i), size_t(10 * i + 10)), c, M.data(), ms.data());
-    e.curl_form(M.data(), Q.data());
+    e.curl_form(M.data(), Q.data(), ms.data());
     Qs.push_back(Q);
     centres.push_back(c);
   }

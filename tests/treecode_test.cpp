@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -47,11 +48,17 @@ TEST(Expansion, GaussLegendreIsExactToDegree2nMinus1) {
 }
 
 TEST(Expansion, TermIndexEnumeratesGradedOrder) {
-  int expected = 0;
+  int expected = 0, harmonic = 0;
   for (int n = 0; n <= 6; ++n)
     for (int x = n; x >= 0; --x)
-      for (int y = n - x; y >= 0; --y) EXPECT_EQ(term_index(x, y, n - x - y), expected++);
+      for (int y = n - x; y >= 0; --y) {
+        EXPECT_EQ(term_index(x, y, n - x - y), expected++);
+        if (n - x - y <= 1) {
+          EXPECT_EQ(harmonic_term_index(x, y, n - x - y), harmonic++);
+        }
+      }
   EXPECT_EQ(expected, term_count(6));
+  EXPECT_EQ(harmonic, harmonic_term_count(6));
 }
 
 // Taylor coefficients b_k = ∂^k(1/r)/k! from the recurrence against closed forms.
@@ -69,14 +76,14 @@ TEST(Expansion, TaylorCoefficientsMatchClosedForms) {
   EXPECT_NEAR(b[size_t(term_index(2, 0, 1))], (-15 * x * x * z / std::pow(R, 7) + 3 * z / std::pow(R, 5)) / 2, 1e-14);
 }
 
-// The M2P (evaluate: unrolled per degree on padded rows up to p = 9, unrolled rows up to p = 16,
-// the general recurrence above)
-// equals Σ_{1≤|m|≤order+1} b_m Q_m with b from the general recurrence (taylor_coefficients), for
-// random curl forms, every truncation order and a different target in every lane.
+// The M2P (evaluate: the harmonic subset m_z ≤ 1 unrolled per degree up to p = 16, the general
+// recurrence above) equals Σ_{1≤|m|≤order+1, m_z≤1} b_m Q_m with b from the general recurrence
+// (taylor_coefficients), for random folded curl forms, every truncation order and a different
+// target in every lane.
 TEST(Expansion, EvaluateSumsTheTaylorCoefficientsAgainstTheCurlForm) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> q(-1.0, 1.0), x(-2.0, 2.0);
-  for (int p : {0, 1, 2, 3, 5, 7, 9, 10, 12, 14, 16, 17}) {
+  for (int p : {0, 1, 2, 3, 5, 7, 9, 10, 12, 14, 16, 17, 24, 40}) {
     const SegmentExpansion e(p);
     std::vector<double> Q(size_t(e.curl_size()));
     for (double& v : Q) v = q(rng);
@@ -95,14 +102,58 @@ TEST(Expansion, EvaluateSumsTheTaylorCoefficientsAgainstTheCurlForm) {
       for (int t = 0; t < kTargetBlock; ++t) {
         const std::vector<double> b = e.taylor_coefficients(Vec3(tx[t], ty[t], tz[t]) - c);
         Vec3 ref = Vec3::Zero(), scale = Vec3::Zero();
-        for (int m = 1; m < term_count(order + 1); ++m)
-          for (int d = 0; d < 3; ++d) {
-            ref[d] += b[size_t(m)] * Q[size_t(3 * m + d)];
-            scale[d] += std::abs(b[size_t(m)] * Q[size_t(3 * m + d)]);
-          }
+        for (int n = 1; n <= order + 1; ++n)
+          for (int kx = n; kx >= 0; --kx)
+            for (int kz = 0; kz <= std::min(1, n - kx); ++kz) {
+              const int ky = n - kx - kz;
+              const double bm = b[size_t(term_index(kx, ky, kz))];
+              const double* qm = &Q[size_t(3 * harmonic_term_index(kx, ky, kz))];
+              for (int d = 0; d < 3; ++d) {
+                ref[d] += bm * qm[d];
+                scale[d] += std::abs(bm * qm[d]);
+              }
+            }
         EXPECT_LE((Vec3(u[t], v[t], w[t]) - ref).norm(), 1e-14 * scale.norm())
             << "p=" << p << " order=" << order << " lane " << t << ": " << Vec3(u[t], v[t], w[t]).transpose()
             << " vs " << ref.transpose();
+      }
+    }
+  }
+}
+
+// Folding onto m_z ≤ 1 (fold_harmonic) leaves the far field unchanged: for random curl forms,
+// Σ_m b_m Q_m over every |m| ≤ D equals the folded sum for every degree D, at targets in every
+// direction; the folded entries with m_z ≥ 2 are exactly zero. A wrong factor in the harmonic
+// relation moves the sums by O(1) of their scale.
+TEST(Expansion, HarmonicFoldingKeepsEveryDegreeOfTheFarField) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> q(-1.0, 1.0), x(-2.0, 2.0);
+  for (int p : {1, 2, 4, 7, 10, 16, 20}) {
+    const SegmentExpansion e(p);
+    std::vector<double> Q(size_t(3 * e.derivative_terms()));
+    for (double& v : Q) v = q(rng);
+    std::vector<double> F = Q;
+    e.fold_harmonic(F.data());
+    for (int n = 0; n <= p + 1; ++n)
+      for (int kx = n; kx >= 0; --kx)
+        for (int ky = n - kx; ky >= 0; --ky)
+          if (n - kx - ky >= 2) {
+            for (int d = 0; d < 3; ++d) EXPECT_EQ(F[size_t(3 * term_index(kx, ky, n - kx - ky) + d)], 0.0);
+          }
+    for (int i = 0; i < 6; ++i) {
+      const Vec3 r = Vec3(x(rng), x(rng), x(rng)).normalized() * 1.3;
+      const std::vector<double> b = e.taylor_coefficients(r);
+      for (int D = 1; D <= p + 1; ++D) {
+        Vec3 full = Vec3::Zero(), folded = Vec3::Zero(), scale = Vec3::Zero();
+        for (int m = term_count(D - 1); m < term_count(D); ++m)  // degree D alone
+          for (int d = 0; d < 3; ++d) {
+            full[d] += b[size_t(m)] * Q[size_t(3 * m + d)];
+            folded[d] += b[size_t(m)] * F[size_t(3 * m + d)];
+            scale[d] += std::abs(b[size_t(m)] * Q[size_t(3 * m + d)]);
+          }
+        EXPECT_LE((folded - full).norm(), 1e-12 * scale.norm())
+            << "p=" << p << " degree " << D << ": " << folded.transpose() << " vs " << full.transpose();
+        EXPECT_GT(scale.norm(), 0.0);
       }
     }
   }
@@ -448,7 +499,7 @@ TEST(TreecodeEvaluator, CountsItsWork) {
   EXPECT_GE(none.last_stats().work, static_cast<double>(none.last_stats().near_pairs));
   normal.induced_velocity(p.segments, p.targets, out);
   const TreecodeStats& st = normal.last_stats();
-  EXPECT_GT(st.far_terms, st.far_evaluations);  // at least term_count(2) = 10 terms each
+  EXPECT_GT(st.far_terms, st.far_evaluations);  // at least harmonic_term_count(2) = 9 terms each
   EXPECT_LT(st.work, 0.8 * static_cast<double>(p.segments.size()) * static_cast<double>(lanes));
 }
 
