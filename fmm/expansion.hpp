@@ -86,9 +86,9 @@ class SegmentExpansion {
   /// Doubles per cell for the moments and for the curl form.
   int moment_size() const { return 3 * moment_terms(); }
   int curl_size() const { return 3 * harmonic_term_count(p_ + 1); }
-  /// Doubles of scratch for p2m / m2m and for evaluate (≈ 1.5 derivative_terms()·lanes up to p = 9,
-  /// where the M2P runs unrolled on padded rows; (derivative_terms() + 1)·lanes above; both with
-  /// lanes − 1 to spare for aligning the rows to cache lines).
+  /// Doubles of scratch for p2m / m2m / curl_form and for evaluate ((p + 2)(p + 7) + 4 entries of
+  /// kTargetBlock doubles: the harmonic subset with its zero padding, and lanes − 1 to spare for
+  /// aligning the entries to cache lines).
   int moment_scratch_size() const;
   int evaluate_scratch_size() const;
 
@@ -130,7 +130,7 @@ class SegmentExpansion {
   /// Convenience for tests (allocates): the far-field velocity of moments M about centre at x.
   Vec3 velocity(const double* M, const Vec3& centre, const Vec3& x) const;
   /// Convenience for tests (allocates): Taylor coefficients b_k = ∂^k(1/|r|)/k!, |k| ≤ p + 1, by the
-  /// general recurrence (the one M2L uses), not by the M2P's unrolled one.
+  /// general recurrence over every multi-index (the one M2L uses), not by the M2P's.
   std::vector<double> taylor_coefficients(const Vec3& r) const;
 
  private:

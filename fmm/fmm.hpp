@@ -71,7 +71,7 @@ struct FmmStats {
   long m2l = 0;         ///< M2L operations (source cell → target cell)
   long m2p = 0;         ///< (source cell, target block) multipole evaluations in the leaf walks
   long near_pairs = 0;  ///< (segment, target lane) exact evaluations, padding included
-  long far_terms = 0;   ///< Σ term_count(p' + 1) over the M2P evaluations
+  long far_terms = 0;   ///< Σ harmonic_term_count(p' + 1) over the M2P evaluations
   long shifts = 0;      ///< M2M and L2L operations
   long split_pieces = 0;  ///< pieces added by cutting long segments (source_tree())
   bool summed_directly = false;  ///< few targets: the call summed directly (no trees)
@@ -83,21 +83,14 @@ struct FmmStats {
 };
 
 /// Costs of the FMM's operations relative to one exact (segment, target lane) interaction of the
-/// P2P kernel, measured with bench/operator_benchmark on 1 thread (AVX-512; P2P/48 = 2.33 ns per
-/// interaction in the same run, 14 Dec 2026, after the two-rsqrt P2P and the leaner M2P
-/// recurrence; before them M2P was 0.58 and M2L 0.33) and the phase timings of
+/// P2P kernel, measured with bench/operator_benchmark on 1 thread and the phase timings of
 /// bench/evaluator_sweep:
-///   M2P per target lane, expansion order p, truncated to p': m2p_call + m2p_term · term_count(p' + 1)
-///     (fmm/treecode.hpp): per term 0.16 for p ≤ 8 and 0.25 at p = 9 (the unrolled recurrence,
-///     fmm/expansion.cpp: M2P/4, 7, 8, 9 at 0.15, 0.16, 0.18, 0.25), 0.30 from p = 10 (the indexed
-///     one on aligned rows: M2P/10, 12, 14 at 0.30–0.31); per call 4 (p ≤ 9) and 5.5 (an M2P
-///     truncated to order 0 took 63 ns at p = 3 and 7 and 88–94 ns at p = 10, against 13–19 ns per
-///     P2P source and block in the same runs). Before the unrolled recurrence: 0.37 per term
-///     (0.33–0.41), no per-call cost. With the restrict qualifiers of the unrolled recurrence the
-///     benchmark gives 0.13 (p = 7) and 0.20 (p = 9) per term; the weights keep the numbers
-///     before them, because in the sweeps the M2P's gains came out smaller than in the benchmark
-///     and M2L grows with the extra multipole cells (bench/README.md);
-///   M2L per (j, m) pair of m2l_pair_count(p): 0.28 (M2L/10, M2L/14 per source cell: 0.285, 0.277);
+///   M2P per target lane, expansion order p, truncated to p': m2p_call + m2p_term ·
+///     harmonic_term_count(p' + 1) (fmm/treecode.hpp: 4 per call and 0.19 per term on the folded
+///     curl form, AMD EPYC Zen 5, 14 Dec 2026; the full-set recurrence before it cost 0.16 per term
+///     up to p = 8 and 0.30 from p = 10 over term_count(p' + 1) terms on the Xeon);
+///   M2L per (j, m) pair of m2l_pair_count(p): 0.28 (Xeon: M2L/10, M2L/14 per source cell 0.285,
+///     0.277; on the Zen 5 0.35–0.37, before and after the folding, which only removed pairs);
 ///   P2M per segment and moment term: 2.6 (2.6 µs per segment at p = 12, term_count 455);
 ///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
 struct FmmCosts {
@@ -107,7 +100,7 @@ struct FmmCosts {
 };
 
 /// The work of one evaluation in units of one exact (segment, target lane) interaction, from its
-/// counts weighted by FmmCosts: near pairs, the M2Ps and Σ term_count(p' + 1) over them, M2L operations,
+/// counts weighted by FmmCosts: near pairs, the M2Ps and Σ harmonic_term_count(p' + 1) over them, M2L operations,
 /// M2M/L2L shifts, and the P2M of `segments` segments at `order`. The treecode counts its own with
 /// m2l = 0 (TreecodeStats::work).
 double evaluator_work(long near_pairs, long m2p, long far_terms, long m2l, long shifts, int order, long segments);

@@ -50,26 +50,27 @@ struct TreecodeOptions {
 
 /// Cost of one M2P (SegmentExpansion::evaluate for a block of targets) in exact P2P interactions
 /// per target lane, at expansion order p, truncated to p' ≤ p: m2p_cost_per_call(p) +
-/// m2p_cost_per_term(p) · term_count(p' + 1). Measured with bench/operator_benchmark (the runs:
-/// FmmCosts in fmm/fmm.hpp); p ≤ 9 runs the unrolled recurrence, p = 10 … 16 its rolled-row instance.
-/// The weights from p = 10 on were measured on the Xeon with the indexed recurrence, before that
-/// instance; on the Zen 5 it runs at ≈ 0.18 per term (bench/README.md, "M2P from order 10").
-inline constexpr double m2p_cost_per_term(int order) { return order <= 8 ? 0.16 : (order == 9 ? 0.25 : 0.30); }
-inline constexpr double m2p_cost_per_call(int order) { return order <= 9 ? 4.0 : 5.5; }
+/// m2p_cost_per_term(p) · harmonic_term_count(p' + 1) (the folded curl form's (p' + 2)² terms).
+/// Measured with bench/operator_benchmark on 1 thread of an AMD EPYC (Zen 5), 14 Dec 2026, against
+/// P2P/48 in the same runs (1.00–1.03 ns per interaction): M2P/2 … 14 fit 32 ns + 1.55 ns per term
+/// to within 3 % up to p = 12 (M2P/10 249–260 ns, M2P/7 161–163 ns), i.e. 3.9 per call and 0.19 per
+/// term and lane; M2P/14 runs 6–11 % above the fit.
+inline constexpr double m2p_cost_per_term(int /*order*/) { return 0.19; }
+inline constexpr double m2p_cost_per_call(int /*order*/) { return 4.0; }
 
-/// Smallest multipole cell of both fast evaluators (the default `min_far_size`): the cost balance.
-/// A cell whose exact sum costs less than its M2P at full order, m2p_cost_per_call(p) +
-/// m2p_cost_per_term(p) · term_count(p + 1) segments (30 at p = 7, 12 at p = 4, 114 at p = 10), is
-/// summed exactly. Scanned with the work count (bench/README.md): with the M2P at 0.37 per term
-/// (before the unrolled recurrence) the balance 0.35 · term_count(p + 1) counted 8–14 % less work
-/// than 0.17· on the rotor wake at 2e4…3e5 segments and tolerances 1e-3…1e-6, 10 % less on the free
-/// wake, and stayed within 0.3 % of the best of 0.2–0.35 ·. With the unrolled recurrence and these
-/// weights, on the rotor wake at 3e5 segments (`evaluator_sweep --sizes 3e5 --min-far-size M`): at
-/// 1e-4 (p = 7) M = 57, 41, 30, 22 counted 0.0252, 0.0226, 0.0218, 0.0224 of direct's work; at 1e-3
-/// (p = 4) 19, 12, 8: 0.0111, 0.0108, 0.0105; at 1e-6 (p = 10) 127, 114, 90: 0.0552, 0.0546,
-/// 0.0539. The rule's 30, 12 and 114 are the best or within 2.5 % of it.
+/// Smallest multipole cell of both fast evaluators (the default `min_far_size`): the cost balance
+/// with a margin. A cell whose exact sum costs less than 1.5 × its M2P at full order,
+/// 1.5 · (m2p_cost_per_call(p) + m2p_cost_per_term(p) · harmonic_term_count(p + 1)) segments (47 at
+/// p = 10, 29 at p = 7, 16 at p = 4, 13 at p = 3), is summed exactly, and gets no moments. The
+/// margin pays for what a multipole cell costs besides its M2Ps: moments and curl form in memory
+/// (10 KB at p = 10), its M2M shift and its M2Ls. Scanned on the rotor wake at 10⁶ segments, 2
+/// threads, Zen 5 (`evaluator_sweep --sizes 1e6 --min-far-size M`, bench/README.md, "The harmonic
+/// curl form"; two rounds): at 1e-6 (p = 10) M = 31, 48, 64 took 3.79–3.94, 3.60–3.78, 3.76–3.91 s
+/// with peak RSS 611, 518, 490 MB; at 1e-4 (p = 7) M = 19, 30, 45 took 1.78–1.91, 1.87–1.92,
+/// 1.89–1.98 s with 515, 435, 392 MB. On the step-1800 free wake of the long-wake case (p = 3,
+/// θ = 0.8) 13 against 9: 0.41–0.43 s against 0.44–0.46 s, 233 against 245 MB.
 inline int default_min_far_size(int order) {
-  return static_cast<int>(m2p_cost_per_call(order) + m2p_cost_per_term(order) * harmonic_term_count(order + 1));
+  return static_cast<int>(1.5 * (m2p_cost_per_call(order) + m2p_cost_per_term(order) * harmonic_term_count(order + 1)));
 }
 
 /// The lowest order the tolerance picks (both fast evaluators; an explicit `order` may go lower).
@@ -167,7 +168,7 @@ struct VelocityVisitor {
   double* scratch;  ///< expansion.evaluate_scratch_size()
   double *u, *v, *w;
   long far_evaluations = 0, near_pairs = 0;
-  long far_terms = 0;  ///< Σ term_count(p' + 1) over the far evaluations (their cost)
+  long far_terms = 0;  ///< Σ harmonic_term_count(p' + 1) over the far evaluations (their cost)
   const TargetSphere* sphere = nullptr;
   /// With sphere: a far cell at ρ = r_cell / (distance − sphere radius) < 1 is evaluated to the
   /// smallest order p' with ρ^(p'+1) ≤ far_bound, where far_bound = θ^(p+1)/10 (set_theta()): the
@@ -254,7 +255,7 @@ struct TreecodeStats {
   long cells = 0, leaves = 0, levels = 0;
   long far_evaluations = 0;  ///< (cell, target block) multipole evaluations
   long near_pairs = 0;       ///< (segment, target lane) exact evaluations, padding included
-  long far_terms = 0;        ///< Σ term_count(p' + 1) over the far evaluations
+  long far_terms = 0;        ///< Σ harmonic_term_count(p' + 1) over the far evaluations
   long shifts = 0;           ///< M2M operations
   long split_pieces = 0;     ///< pieces added by cutting long segments (source_tree())
   /// The operation count in units of one exact (segment, target lane) interaction, weighted as the

@@ -76,8 +76,8 @@ TEST(Expansion, TaylorCoefficientsMatchClosedForms) {
   EXPECT_NEAR(b[size_t(term_index(2, 0, 1))], (-15 * x * x * z / std::pow(R, 7) + 3 * z / std::pow(R, 5)) / 2, 1e-14);
 }
 
-// The M2P (evaluate: the harmonic subset m_z ≤ 1 unrolled per degree up to p = 16, the general
-// recurrence above) equals Σ_{1≤|m|≤order+1, m_z≤1} b_m Q_m with b from the general recurrence
+// The M2P (evaluate: the recurrence on the harmonic subset m_z ≤ 1, unrolled per degree up to
+// p = 16, its rows in loops above) equals Σ_{1≤|m|≤order+1, m_z≤1} b_m Q_m with b from the general recurrence
 // (taylor_coefficients), for random folded curl forms, every truncation order and a different
 // target in every lane.
 TEST(Expansion, EvaluateSumsTheTaylorCoefficientsAgainstTheCurlForm) {
