@@ -176,7 +176,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   int slots = 0;
   for (int c = 0; c < ns; ++c)
     if (scells[static_cast<size_t>(c)].size() >= std::max(1, params_.min_far_size)) source_slot_[static_cast<size_t>(c)] = slots++;
-  moments_.assign(static_cast<size_t>(slots) * ms, 0.0);
+  moments_.resize(static_cast<size_t>(slots) * ms);  // each cell zeroes its own in the P2M pass, in parallel
   curl_.resize(static_cast<size_t>(slots) * cs);
   auto range = [&S](const OctreeCell& c) {
     return SegmentRange::of(S.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end));
@@ -191,6 +191,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
       if (slot < 0) continue;
       const OctreeCell& cell = scells[static_cast<size_t>(c)];
       double* M = moments_.data() + static_cast<size_t>(slot) * ms;
+      std::fill(M, M + ms, 0.0);
       if (cell.is_leaf()) {
         expansion_.p2m(range(cell), cell.centre, M, scratch.data());
         continue;
@@ -238,7 +239,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     const bool own = lists_.m2l_begin[static_cast<size_t>(t) + 1] > lists_.m2l_begin[static_cast<size_t>(t)];
     if (own || (c.parent >= 0 && local_slot_[static_cast<size_t>(c.parent)] >= 0)) local_slot_[static_cast<size_t>(t)] = locals++;
   }
-  local_.assign(static_cast<size_t>(locals) * ls, 0.0);
+  local_.resize(static_cast<size_t>(locals) * ls);  // each cell zeroes its own in the M2L pass, in parallel
   // M2M: cells with moments whose parent has moments; L2L: the same for local expansions.
   stats_.shifts = shift_count(scells, source_slot_) + shift_count(tcells, local_slot_);
   auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
@@ -253,6 +254,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     Vec3 centres[kTargetBlock];
 #pragma omp for schedule(dynamic, 2)
     for (int t = 0; t < nt; ++t) {
+      if (local_slot_[static_cast<size_t>(t)] >= 0) std::fill(local_of(t), local_of(t) + ls, 0.0);
       const int b = lists_.m2l_begin[static_cast<size_t>(t)], e = lists_.m2l_begin[static_cast<size_t>(t) + 1];
       for (int k0 = b; k0 < e; k0 += kTargetBlock) {
         const int count = std::min(kTargetBlock, e - k0);

@@ -117,7 +117,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   int slots = 0;
   for (size_t ci = 0; ci < cells.size(); ++ci)
     if (cells[ci].size() >= std::max(1, params_.min_far_size)) slot_[ci] = slots++;
-  moments_.assign(static_cast<size_t>(slots) * ms, 0.0);
+  moments_.resize(static_cast<size_t>(slots) * ms);  // each cell zeroes its own below, in parallel
   curl_.resize(static_cast<size_t>(slots) * cs);
   for (int l = tree.levels() - 1; l >= 0; --l) {
     const int begin = tree.level_begin(l), end = tree.level_begin(l + 1);
@@ -130,6 +130,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
         if (slot < 0) continue;
         const OctreeCell& c = cells[static_cast<size_t>(ci)];
         double* M = moments_.data() + static_cast<size_t>(slot) * ms;
+        std::fill(M, M + ms, 0.0);
         if (c.is_leaf()) {
           expansion_.p2m(SegmentRange::of(tree.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end)),
                          c.centre, M, scratch.data());
