@@ -94,10 +94,18 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
                           factorial_[static_cast<size_t>(kz_[i])];
   inv_index_factorial_.resize(index_factorial_.size());
   for (size_t i = 0; i < index_factorial_.size(); ++i) inv_index_factorial_[i] = 1.0 / index_factorial_[i];
-  // M2L pairs (j, m) with |j| ≤ p, 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the folded curl form), grouped by j.
+  // M2L pairs (j, m) with |j| ≤ p, j_z ≤ 1, 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the folded curl form),
+  // grouped by j; the local terms with j_z ≥ 2 follow from the harmonic relation (local_rebuild_).
   m2l_begin_.assign(1, 0);
   for (int j = 0; j < local_terms(); ++j) {
     const auto ju = static_cast<size_t>(j);
+    if (kz_[ju] >= 2) {
+      local_rebuild_.push_back({j, term_index(kx_[ju] + 2, ky_[ju], kz_[ju] - 2), term_index(kx_[ju], ky_[ju] + 2, kz_[ju] - 2),
+                                -(kx_[ju] + 2.0) * (kx_[ju] + 1) / (kz_[ju] * (kz_[ju] - 1.0)),
+                                -(ky_[ju] + 2.0) * (ky_[ju] + 1) / (kz_[ju] * (kz_[ju] - 1.0))});
+      continue;
+    }
+    m2l_j_.push_back(j);
     for (int m = 1; m < nd; ++m) {
       const auto mu = static_cast<size_t>(m);
       if (kz_[mu] >= 2 || kx_[ju] + ky_[ju] + kz_[ju] + kx_[mu] + ky_[mu] + kz_[mu] > p_ + 1) continue;
@@ -106,6 +114,10 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
     }
     m2l_begin_.push_back(static_cast<int>(m2l_m_.size()));
   }
+  std::stable_sort(local_rebuild_.begin(), local_rebuild_.end(),
+                   [this](const LocalRebuild& a, const LocalRebuild& b) {
+                     return kz_[static_cast<size_t>(a.j)] < kz_[static_cast<size_t>(b.j)];
+                   });
   harmonic_graded_.resize(static_cast<size_t>(harmonic_term_count(p_ + 1)));
   for (int m = 0; m < nd; ++m)
     if (kz_[static_cast<size_t>(m)] <= 1)
@@ -474,12 +486,13 @@ FASTWAKE_CLONES void m2p(int D, const double* rx_, const double* ry_, const doub
 
 // U_j += (1/j!) Σ_m D_{m+j} Q̃_m for the lanes' sources, then summed over the lanes in lane order.
 // D: derivative rows (kTargetBlock each), qt: Q̃ rows [3m + component][lane].
-FASTWAKE_CLONES void m2l_pairs(int nl, const int* begin, const int* mi, const int* ni, const double* inv_jfact,
-                               const double* D, const double* qt, double* U) {
+FASTWAKE_CLONES void m2l_pairs(int nl, const int* jl, const int* begin, const int* mi, const int* ni,
+                               const double* inv_jfact, const double* D, const double* qt, double* U) {
   constexpr int L = kTargetBlock;
-  for (int j = 0; j < nl; ++j) {
+  for (int g = 0; g < nl; ++g) {
+    const int j = jl[g];
     alignas(64) double ax[L] = {}, ay[L] = {}, az[L] = {};
-    for (int k = begin[j]; k < begin[j + 1]; ++k) {
+    for (int k = begin[g]; k < begin[g + 1]; ++k) {
       const double* d = D + ni[k] * L;
       const double* q = qt + 3 * mi[k] * L;
 #pragma omp simd
@@ -586,7 +599,16 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
     for (int c = 0; c < 3; ++c)
       for (int t = 0; t < L; ++t) qt[(3 * h + c) * L + t] = t < count ? Q[t][3 * h + c] * inv : 0.0;
   }
-  m2l_pairs(local_terms(), m2l_begin_.data(), m2l_m_.data(), m2l_n_.data(), inv_index_factorial_.data(), D, qt, U);
+  // The terms with j_z ≤ 1 into Ub, the others from the harmonic relation of the velocity's
+  // polynomial (Σ_i (k_i + 2)(k_i + 1) U_{k+2e_i} = 0: it holds for every m of the truncated sum,
+  // since Σ_i ∂²_i D_{m+k} = 0), in increasing j_z; then U += Ub.
+  double* Ub = qt + static_cast<size_t>(3 * nh) * L;
+  for (int i = 0; i < local_size(); ++i) Ub[i] = 0;
+  m2l_pairs(static_cast<int>(m2l_j_.size()), m2l_j_.data(), m2l_begin_.data(), m2l_m_.data(), m2l_n_.data(),
+            inv_index_factorial_.data(), D, qt, Ub);
+  for (const LocalRebuild& r : local_rebuild_)
+    for (int c = 0; c < 3; ++c) Ub[3 * r.j + c] = r.ca * Ub[3 * r.a + c] + r.cb * Ub[3 * r.b + c];
+  for (int i = 0; i < local_size(); ++i) U[i] += Ub[i];
 }
 
 void SegmentExpansion::l2l(const double* parent, const Vec3& pc, const Vec3& cc, double* child, double* scratch) const {

@@ -27,8 +27,10 @@
 // D_n = ∂^n f(R) = n! b_n(R), the velocity near z is the polynomial u(z + ρ) = Σ_{|j|≤p} U_j ρ^j,
 //   U_j = (1/j!) Σ_{1≤|m|≤p+1−|j|} D_{m+j}(R) Q_m / m!                     (M2L),
 // the Taylor series of Σ_m b_m(x − c) Q_m truncated at total degree |m| + |j| ≤ p + 1, so that U_0 is
-// exactly the treecode's value at z. L2L re-centres the polynomial exactly (three one-axis binomial
-// shifts, as M2M); L2P evaluates it. M2L runs SIMD over up to kTargetBlock source cells at once.
+// exactly the treecode's value at z. The polynomial is harmonic (Σ_i ∂²_i D = 0 holds term by term),
+// so M2L sums only the U_j with j_z ≤ 1 and builds the others from Σ_i (k_i + 2)(k_i + 1) U_{k+2e_i}
+// = 0. L2L re-centres the polynomial exactly (three one-axis binomial shifts, as M2M); L2P evaluates
+// it. M2L runs SIMD over up to kTargetBlock source cells at once.
 //
 // Layouts: moments M: term_count(p) × 3 doubles, [term][component]; local expansion U:
 // term_count(p) × 3, [term][component]; multi-indices in graded order (|k| = 0, 1, 2, …; within a
@@ -56,12 +58,12 @@ inline constexpr int harmonic_term_index(int kx, int ky, int kz) {
   return r == 0 ? n * n : n * n + 2 * r - 1 + kz;
 }
 
-/// Number of (local term j, curl-form term m) pairs of one M2L at order p: |j| ≤ p,
-/// 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the folded curl form's other terms are zero).
+/// Number of (local term j, curl-form term m) pairs of one M2L at order p: |j| ≤ p, j_z ≤ 1 (the
+/// other local terms follow from the harmonic relation), 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the
+/// folded curl form's other terms are zero).
 inline constexpr long m2l_pair_count(int order) {
   long n = 0;
-  for (int d = 0; d <= order; ++d)
-    n += static_cast<long>((d + 1) * (d + 2) / 2) * (harmonic_term_count(order + 1 - d) - 1);
+  for (int d = 0; d <= order; ++d) n += static_cast<long>(2 * d + 1) * (harmonic_term_count(order + 1 - d) - 1);
   return n;
 }
 
@@ -114,7 +116,9 @@ class SegmentExpansion {
   /// FMM: doubles per local expansion, and of scratch for m2l / l2l / l2p.
   int local_terms() const { return term_count(p_); }
   int local_size() const { return 3 * local_terms(); }
-  int local_scratch_size() const { return (derivative_terms() + 1 + 3 * harmonic_term_count(p_ + 1)) * kTargetBlock; }
+  int local_scratch_size() const {
+    return (derivative_terms() + 1 + 3 * harmonic_term_count(p_ + 1)) * kTargetBlock + local_size();
+  }
   /// Adds to U (about z) the local expansion of the `count` ≤ kTargetBlock curl forms Q[i] about
   /// centres[i] (M2L). Allocation-free; scratch of local_scratch_size().
   void m2l(int count, const double* const* Q, const Vec3* centres, const Vec3& z, double* U, double* scratch) const;
@@ -150,9 +154,17 @@ class SegmentExpansion {
   std::vector<double> factorial_;         // 0! … (p + 1)!
   std::vector<double> index_factorial_, inv_index_factorial_;  // k! = kx! ky! kz! per multi-index, 1/k!
   std::vector<int> harmonic_graded_;      // graded index of each folded curl-form term
-  // M2L pairs grouped by local term j: m2l_begin_[j] … m2l_begin_[j + 1] index m2l_m_ (the folded
-  // curl-form term m, harmonic_term_index) and m2l_n_ (the derivative term m + j, term_index).
-  std::vector<int> m2l_begin_, m2l_m_, m2l_n_;
+  // M2L pairs grouped by local term j = m2l_j_[g] (the j with j_z ≤ 1): m2l_begin_[g] …
+  // m2l_begin_[g + 1] index m2l_m_ (the folded curl-form term m, harmonic_term_index) and m2l_n_
+  // (the derivative term m + j, term_index).
+  std::vector<int> m2l_j_, m2l_begin_, m2l_m_, m2l_n_;
+  // The local terms with j_z ≥ 2, in increasing j_z: U_j = ca·U_a + cb·U_b, a = j − 2e_z + 2e_x,
+  // b = j − 2e_z + 2e_y (the harmonic relation).
+  struct LocalRebuild {
+    int j, a, b;
+    double ca, cb;
+  };
+  std::vector<LocalRebuild> local_rebuild_;
 };
 
 }  // namespace fastwake
