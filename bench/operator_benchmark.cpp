@@ -6,6 +6,7 @@
 //   BM_M2L   kTargetBlock source curl forms translated to one local expansion in one SIMD batch
 //            (items = M2L operations, i.e. source cells);
 //   BM_L2P   one local expansion evaluated at a block of targets (items = blocks);
+//   BM_P2M   the moments of 48 segments about one centre (items = segments);
 // the argument is the expansion order p (the segment count for P2P).
 //
 //   operator_benchmark --benchmark_min_time=0.2 --benchmark_repetitions=5
@@ -112,6 +113,18 @@ void BM_L2P(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_L2P)->Arg(4)->Arg(10)->Arg(14);
+
+void BM_P2M(benchmark::State& state) {
+  const SegmentExpansion e(static_cast<int>(state.range(0)));
+  const Segments s = random_segments(48, 3);
+  std::vector<double> M(size_t(e.moment_size()), 0.0), scratch(size_t(e.moment_scratch_size()));
+  for (auto _ : state) {
+    e.p2m(SegmentRange::of(s, 0, s.size()), Vec3(0.1, 0.1, 0.1), M.data(), scratch.data());
+    benchmark::DoNotOptimize(M.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.size()));
+}
+BENCHMARK(BM_P2M)->Arg(3)->Arg(7)->Arg(10)->Arg(14);
 
 }  // namespace
 

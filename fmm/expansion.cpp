@@ -86,6 +86,8 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
           cb_[i] = -(n - 1.0) / n;
         }
       }
+  inv_int_.assign(static_cast<size_t>(p_ + 2), 0.0);
+  for (int i = 1; i <= p_ + 1; ++i) inv_int_[static_cast<size_t>(i)] = 1.0 / i;
   factorial_.assign(static_cast<size_t>(p_ + 2), 1.0);
   for (int i = 1; i <= p_ + 1; ++i) factorial_[static_cast<size_t>(i)] = factorial_[static_cast<size_t>(i - 1)] * i;
   index_factorial_.resize(static_cast<size_t>(nd));
@@ -128,38 +130,62 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
 namespace {
 
 // Σ over points of g·X[kx]·Y[ky]·Z[kz] for every term: the P2M inner product, SIMD over points.
-// pw holds X, Y, Z: (p + 1) rows of `stride` points each, then g: 3 rows.
-FASTWAKE_CLONES void p2m_points(int nm, const int* kx, const int* ky, const int* kz, int p, int npt, int stride,
-                                const double* pw, double* M) {
+// pw holds X, Y, Z: (p + 1) rows of `stride` points each, then g: 3 rows; h: 3 rows of scratch.
+// Per (kx, ky) the rows h = X[kx]·Y[ky]·g are made once and serve every kz. npt is a multiple of
+// kP2MLanes (the caller pads with zero weights), and each sum runs in kP2MLanes partial sums (two
+// vectors per component), so the three sums' dependency chains do not bound the loop.
+constexpr int kP2MLanes = 16;
+FASTWAKE_CLONES void p2m_points(int p, int npt, int stride, const double* pw, double* h, double* M) {
   const double* X = pw;
   const double* Y = pw + (p + 1) * stride;
   const double* Z = pw + 2 * (p + 1) * stride;
   const double* gx = pw + 3 * (p + 1) * stride;
   const double* gy = gx + stride;
   const double* gz = gy + stride;
-  for (int i = 0; i < nm; ++i) {
-    const double* x = X + kx[i] * stride;
-    const double* y = Y + ky[i] * stride;
-    const double* z = Z + kz[i] * stride;
-    double sx = 0, sy = 0, sz = 0;
-#pragma omp simd reduction(+ : sx, sy, sz)
-    for (int q = 0; q < npt; ++q) {
-      const double w = x[q] * y[q] * z[q];
-      sx += gx[q] * w;
-      sy += gy[q] * w;
-      sz += gz[q] * w;
+  double* hx = h;
+  double* hy = h + stride;
+  double* hz = h + 2 * stride;
+  for (int kx = 0; kx <= p; ++kx)
+    for (int ky = 0; ky <= p - kx; ++ky) {
+      const double* x = X + kx * stride;
+      const double* y = Y + ky * stride;
+#pragma omp simd
+      for (int q = 0; q < npt; ++q) {
+        const double xy = x[q] * y[q];
+        hx[q] = xy * gx[q];
+        hy[q] = xy * gy[q];
+        hz[q] = xy * gz[q];
+      }
+      for (int kz = 0; kz <= p - kx - ky; ++kz) {
+        const double* z = Z + kz * stride;
+        alignas(64) double ax[kP2MLanes] = {}, ay[kP2MLanes] = {}, az[kP2MLanes] = {};
+        for (int q0 = 0; q0 < npt; q0 += kP2MLanes) {
+#pragma omp simd
+          for (int t = 0; t < kP2MLanes; ++t) {
+            ax[t] += hx[q0 + t] * z[q0 + t];
+            ay[t] += hy[q0 + t] * z[q0 + t];
+            az[t] += hz[q0 + t] * z[q0 + t];
+          }
+        }
+        double sx = 0, sy = 0, sz = 0;
+        for (int t = 0; t < kP2MLanes; ++t) {
+          sx += ax[t];
+          sy += ay[t];
+          sz += az[t];
+        }
+        double* m = M + 3 * term_index(kx, ky, kz);
+        m[0] += sx;
+        m[1] += sy;
+        m[2] += sz;
+      }
     }
-    M[3 * i + 0] += sx;
-    M[3 * i + 1] += sy;
-    M[3 * i + 2] += sz;
-  }
 }
 
 }  // namespace
 
 int SegmentExpansion::moment_scratch_size() const {
   const int npt = kP2MChunk * static_cast<int>(gl_nodes_.size());
-  return std::max({(3 * (p_ + 1) + 3) * npt, 2 * moment_size() + 3 * (p_ + 1), 3 * derivative_terms()});
+  return std::max({(3 * (p_ + 1) + 6) * npt, 2 * moment_size() + 3 * (p_ + 1), 3 * derivative_terms()});
 }
 
 void SegmentExpansion::p2m(const SegmentRange& s, const Vec3& c, double* M, double* pw) const {
@@ -183,14 +209,19 @@ void SegmentExpansion::p2m(const SegmentRange& s, const Vec3& c, double* M, doub
         gy[npt] = g.y();
         gz[npt] = g.z();
         X[npt] = Y[npt] = Z[npt] = 1;
-        for (int k = 1; k <= p_; ++k) {  // d^k / k!
-          X[k * stride + npt] = X[(k - 1) * stride + npt] * d.x() / k;
-          Y[k * stride + npt] = Y[(k - 1) * stride + npt] * d.y() / k;
-          Z[k * stride + npt] = Z[(k - 1) * stride + npt] * d.z() / k;
+        for (int k = 1; k <= p_; ++k) {  // d^k / k!, by the reciprocals (divisions took a quarter of P2M/10)
+          const double ik = inv_int_[static_cast<size_t>(k)];
+          X[k * stride + npt] = X[(k - 1) * stride + npt] * (d.x() * ik);
+          Y[k * stride + npt] = Y[(k - 1) * stride + npt] * (d.y() * ik);
+          Z[k * stride + npt] = Z[(k - 1) * stride + npt] * (d.z() * ik);
         }
       }
     }
-    p2m_points(moment_terms(), kx_.data(), ky_.data(), kz_.data(), p_, npt, stride, pw, M);
+    for (; npt % kP2MLanes != 0; ++npt) {  // padding: zero weight, finite powers
+      gx[npt] = gy[npt] = gz[npt] = 0;
+      for (int k = 0; k <= p_; ++k) X[k * stride + npt] = Y[k * stride + npt] = Z[k * stride + npt] = 0;
+    }
+    p2m_points(p_, npt, stride, pw, gz + stride, M);
   }
 }
 

@@ -138,7 +138,10 @@ class SegmentExpansion {
   std::vector<double> taylor_coefficients(const Vec3& r) const;
 
  private:
-  static constexpr int kP2MChunk = 32;  // segments per P2M batch (scratch size)
+  // Segments per P2M batch (scratch size). bench/operator_benchmark BM_P2M on the Zen 5: 16 against
+  // 8 / 32 / 64 segments: P2M/10 29.7 against 42.4 / 33.1 / 35.7 µs, P2M/14 83 against 100 / 215 /
+  // 355 µs (the power rows of 32 segments at p = 10 no longer fit the 48 KiB L1).
+  static constexpr int kP2MChunk = 16;
   /// Adds to `out` the term_count(p) vector coefficients `in` shifted by t (M2M: local = false;
   /// L2L: local = true). Scratch of 6·term_count(p) + 3(p + 1).
   void shift_axes(const double* in, const Vec3& t, bool local, double* out, double* scratch) const;
@@ -152,6 +155,7 @@ class SegmentExpansion {
   std::vector<int> down_;
   std::vector<double> ca_, cb_;           // recurrence weights −(2n−1)/n, −(n−1)/n
   std::vector<double> factorial_;         // 0! … (p + 1)!
+  std::vector<double> inv_int_;           // 1/k, k = 1 … p + 1 (index 0 unused)
   std::vector<double> index_factorial_, inv_index_factorial_;  // k! = kx! ky! kz! per multi-index, 1/k!
   std::vector<int> harmonic_graded_;      // graded index of each folded curl-form term
   // M2L pairs grouped by local term j = m2l_j_[g] (the j with j_z ≤ 1): m2l_begin_[g] …
