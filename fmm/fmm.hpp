@@ -91,7 +91,8 @@ struct FmmStats {
 ///     up to p = 8 and 0.30 from p = 10 over term_count(p' + 1) terms on the Xeon);
 ///   M2L per (j, m) pair of m2l_pair_count(p): 0.28 (Xeon: M2L/10, M2L/14 per source cell 0.285,
 ///     0.277; on the Zen 5 0.35–0.37, before and after the folding, which only removed pairs);
-///   P2M per segment and moment term: 2.6 (2.6 µs per segment at p = 12, term_count 455);
+///   P2M per segment and moment term: 2.6 (Xeon: 2.6 µs per segment at p = 12, term_count 455; on
+///     the Zen 5 with the P2M of 14 Dec 2026, BM_P2M: 1.4 at p = 3, 1.8 at p = 7, 2.2 at p = 10);
 ///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
 struct FmmCosts {
   static constexpr double m2l_pair = 0.28, p2m_term = 2.6, shift_term = 40;
