@@ -52,9 +52,9 @@ struct TreecodeOptions {
 /// per target lane, at expansion order p, truncated to p' ≤ p: m2p_cost_per_call(p) +
 /// m2p_cost_per_term(p) · harmonic_term_count(p' + 1) (the folded curl form's (p' + 2)² terms).
 /// Measured with bench/operator_benchmark on 1 thread of an AMD EPYC (Zen 5), 14 Dec 2026, against
-/// P2P/48 in the same runs (1.00–1.03 ns per interaction): M2P/2 … 14 fit 32 ns + 1.55 ns per term
-/// to within 3 % up to p = 12 (M2P/10 249–260 ns, M2P/7 161–163 ns), i.e. 3.9 per call and 0.19 per
-/// term and lane; M2P/14 runs 6–11 % above the fit.
+/// P2P/48 in the same runs (1.00–1.03 ns per interaction): M2P/2 … 12 fit 32 ns + 1.55 ns per term
+/// to within 8 % (M2P/10 249–260 ns, M2P/7 161–170 ns), i.e. 3.9 per call and 0.19 per term and
+/// lane; M2P/14 runs 6–11 % above the fit.
 inline constexpr double m2p_cost_per_term(int /*order*/) { return 0.19; }
 inline constexpr double m2p_cost_per_call(int /*order*/) { return 4.0; }
 
