@@ -522,19 +522,38 @@ FASTWAKE_CLONES void m2l_pairs(int nl, const int* jl, const int* begin, const in
   constexpr int L = kTargetBlock;
   for (int g = 0; g < nl; ++g) {
     const int j = jl[g];
-    alignas(64) double ax[L] = {}, ay[L] = {}, az[L] = {};
-    for (int k = begin[g]; k < begin[g + 1]; ++k) {
-      const double* d = D + ni[k] * L;
-      const double* q = qt + 3 * mi[k] * L;
+    // Two sets of sums, for the even and the odd pairs: one set's three chains of fused
+    // multiply-adds bound the loop by their latency (M2L/10 ran at ≈ 10 cycles per pair).
+    alignas(64) double ax[2 * L] = {}, ay[2 * L] = {}, az[2 * L] = {};
+    const int k0 = begin[g], k1 = begin[g + 1];
+    int k = k0;
+    for (; k + 1 < k1; k += 2) {
+      const double* d0 = D + ni[k] * L;
+      const double* q0 = qt + 3 * mi[k] * L;
+      const double* d1 = D + ni[k + 1] * L;
+      const double* q1 = qt + 3 * mi[k + 1] * L;
 #pragma omp simd
       for (int t = 0; t < L; ++t) {
-        ax[t] += d[t] * q[t];
-        ay[t] += d[t] * q[L + t];
-        az[t] += d[t] * q[2 * L + t];
+        ax[t] += d0[t] * q0[t];
+        ay[t] += d0[t] * q0[L + t];
+        az[t] += d0[t] * q0[2 * L + t];
+        ax[L + t] += d1[t] * q1[t];
+        ay[L + t] += d1[t] * q1[L + t];
+        az[L + t] += d1[t] * q1[2 * L + t];
+      }
+    }
+    if (k < k1) {
+      const double* d0 = D + ni[k] * L;
+      const double* q0 = qt + 3 * mi[k] * L;
+#pragma omp simd
+      for (int t = 0; t < L; ++t) {
+        ax[t] += d0[t] * q0[t];
+        ay[t] += d0[t] * q0[L + t];
+        az[t] += d0[t] * q0[2 * L + t];
       }
     }
     double sx = 0, sy = 0, sz = 0;
-    for (int t = 0; t < L; ++t) {
+    for (int t = 0; t < 2 * L; ++t) {
       sx += ax[t];
       sy += ay[t];
       sz += az[t];
