@@ -96,17 +96,33 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
                           factorial_[static_cast<size_t>(kz_[i])];
   inv_index_factorial_.resize(index_factorial_.size());
   for (size_t i = 0; i < index_factorial_.size(); ++i) inv_index_factorial_[i] = 1.0 / index_factorial_[i];
+  // The harmonic relation for every multi-index with kz ≥ 2 (|k| ≤ p + 1), in increasing kz and in
+  // graded order within a kz: the fold of the curl form reads it backwards by kz, the M2L's
+  // rebuild of its local terms forwards.
+  for (int m = 0; m < nd; ++m) {
+    const auto mu = static_cast<size_t>(m);
+    if (kz_[mu] < 2) continue;
+    harmonic_relation_.push_back({m, term_index(kx_[mu] + 2, ky_[mu], kz_[mu] - 2),
+                                  term_index(kx_[mu], ky_[mu] + 2, kz_[mu] - 2),
+                                  -(kx_[mu] + 2.0) * (kx_[mu] + 1) / (kz_[mu] * (kz_[mu] - 1.0)),
+                                  -(ky_[mu] + 2.0) * (ky_[mu] + 1) / (kz_[mu] * (kz_[mu] - 1.0))});
+  }
+  std::stable_sort(harmonic_relation_.begin(), harmonic_relation_.end(),
+                   [this](const HarmonicRelation& a, const HarmonicRelation& b) {
+                     return kz_[static_cast<size_t>(a.m)] < kz_[static_cast<size_t>(b.m)];
+                   });
+  relation_kz_begin_.assign(static_cast<size_t>(p_ + 3), 0);  // entries with kz = z: [begin[z], begin[z + 1])
+  for (size_t i = 0; i < harmonic_relation_.size(); ++i)
+    relation_kz_begin_[static_cast<size_t>(kz_[static_cast<size_t>(harmonic_relation_[i].m)]) + 1] =
+        static_cast<int>(i) + 1;
+  for (size_t z = 1; z < relation_kz_begin_.size(); ++z)
+    relation_kz_begin_[z] = std::max(relation_kz_begin_[z], relation_kz_begin_[z - 1]);
   // M2L pairs (j, m) with |j| ≤ p, j_z ≤ 1, 1 ≤ |m| ≤ p + 1 − |j|, m_z ≤ 1 (the folded curl form),
-  // grouped by j; the local terms with j_z ≥ 2 follow from the harmonic relation (local_rebuild_).
+  // grouped by j; the local terms with j_z ≥ 2 follow from the harmonic relation.
   m2l_begin_.assign(1, 0);
   for (int j = 0; j < local_terms(); ++j) {
     const auto ju = static_cast<size_t>(j);
-    if (kz_[ju] >= 2) {
-      local_rebuild_.push_back({j, term_index(kx_[ju] + 2, ky_[ju], kz_[ju] - 2), term_index(kx_[ju], ky_[ju] + 2, kz_[ju] - 2),
-                                -(kx_[ju] + 2.0) * (kx_[ju] + 1) / (kz_[ju] * (kz_[ju] - 1.0)),
-                                -(ky_[ju] + 2.0) * (ky_[ju] + 1) / (kz_[ju] * (kz_[ju] - 1.0))});
-      continue;
-    }
+    if (kz_[ju] >= 2) continue;
     m2l_j_.push_back(j);
     for (int m = 1; m < nd; ++m) {
       const auto mu = static_cast<size_t>(m);
@@ -116,10 +132,6 @@ SegmentExpansion::SegmentExpansion(int order) : p_(order) {
     }
     m2l_begin_.push_back(static_cast<int>(m2l_m_.size()));
   }
-  std::stable_sort(local_rebuild_.begin(), local_rebuild_.end(),
-                   [this](const LocalRebuild& a, const LocalRebuild& b) {
-                     return kz_[static_cast<size_t>(a.j)] < kz_[static_cast<size_t>(b.j)];
-                   });
   harmonic_graded_.resize(static_cast<size_t>(harmonic_term_count(p_ + 1)));
   for (int m = 0; m < nd; ++m)
     if (kz_[static_cast<size_t>(m)] <= 1)
@@ -313,19 +325,17 @@ void SegmentExpansion::fold_harmonic(double* Q) const {
   // (g = 1/|r|) and the M2L (g = ∂^j (1/|r|)), and to every truncated degree (a degree maps onto
   // itself).
   for (int z = p_ + 1; z >= 2; --z)
-    for (int n = z; n <= p_ + 1; ++n)
-      for (int x = n - z; x >= 0; --x) {
-        const int y = n - z - x;
-        double* q = Q + 3 * term_index(x, y, z);
-        double* qx = Q + 3 * term_index(x + 2, y, z - 2);
-        double* qy = Q + 3 * term_index(x, y + 2, z - 2);
-        const double cx = (x + 2.0) * (x + 1) / (z * (z - 1.0)), cy = (y + 2.0) * (y + 1) / (z * (z - 1.0));
-        for (int c = 0; c < 3; ++c) {
-          qx[c] -= cx * q[c];
-          qy[c] -= cy * q[c];
-          q[c] = 0;
-        }
+    for (int i = relation_kz_begin_[static_cast<size_t>(z)]; i < relation_kz_begin_[static_cast<size_t>(z) + 1]; ++i) {
+      const HarmonicRelation& r = harmonic_relation_[static_cast<size_t>(i)];
+      double* q = Q + 3 * r.m;
+      double* qa = Q + 3 * r.a;
+      double* qb = Q + 3 * r.b;
+      for (int c = 0; c < 3; ++c) {
+        qa[c] += r.ca * q[c];
+        qb[c] += r.cb * q[c];
+        q[c] = 0;
       }
+    }
 }
 
 namespace {
@@ -656,8 +666,9 @@ void SegmentExpansion::m2l(int count, const double* const* Q, const Vec3* centre
   for (int i = 0; i < local_size(); ++i) Ub[i] = 0;
   m2l_pairs(static_cast<int>(m2l_j_.size()), m2l_j_.data(), m2l_begin_.data(), m2l_m_.data(), m2l_n_.data(),
             inv_index_factorial_.data(), D, qt, Ub);
-  for (const LocalRebuild& r : local_rebuild_)
-    for (int c = 0; c < 3; ++c) Ub[3 * r.j + c] = r.ca * Ub[3 * r.a + c] + r.cb * Ub[3 * r.b + c];
+  for (const HarmonicRelation& r : harmonic_relation_)
+    if (r.m < local_terms())  // |m| ≤ p
+      for (int c = 0; c < 3; ++c) Ub[3 * r.m + c] = r.ca * Ub[3 * r.a + c] + r.cb * Ub[3 * r.b + c];
   for (int i = 0; i < local_size(); ++i) U[i] += Ub[i];
 }
 

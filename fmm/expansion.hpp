@@ -162,13 +162,16 @@ class SegmentExpansion {
   // m2l_begin_[g + 1] index m2l_m_ (the folded curl-form term m, harmonic_term_index) and m2l_n_
   // (the derivative term m + j, term_index).
   std::vector<int> m2l_j_, m2l_begin_, m2l_m_, m2l_n_;
-  // The local terms with j_z ≥ 2, in increasing j_z: U_j = ca·U_a + cb·U_b, a = j − 2e_z + 2e_x,
-  // b = j − 2e_z + 2e_y (the harmonic relation).
-  struct LocalRebuild {
-    int j, a, b;
+  // The harmonic relation b_m = ca·b_a + cb·b_b (a = m − 2e_z + 2e_x, b = m − 2e_z + 2e_y) for every
+  // m with m_z ≥ 2, |m| ≤ p + 1, in increasing m_z; relation_kz_begin_[z] … [z + 1] spans m_z = z.
+  // The same coefficients fold a curl form (Q_a += ca·Q_m, from the highest m_z down) and rebuild a
+  // local expansion (U_m = ca·U_a + cb·U_b, from the lowest up).
+  struct HarmonicRelation {
+    int m, a, b;
     double ca, cb;
   };
-  std::vector<LocalRebuild> local_rebuild_;
+  std::vector<HarmonicRelation> harmonic_relation_;
+  std::vector<int> relation_kz_begin_;
 };
 
 }  // namespace fastwake
