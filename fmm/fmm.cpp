@@ -37,8 +37,8 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
 double evaluator_work(long near_pairs, long m2p, long far_terms, long m2l, long shifts, int order, long segments) {
   const double terms = term_count(order);
   return static_cast<double>(near_pairs) +
-         kTargetBlock * (FmmCosts::m2p_call(order) * static_cast<double>(m2p) +
-                         FmmCosts::m2p_term(order) * static_cast<double>(far_terms)) +
+         kTargetBlock * (FmmCosts::m2p_call * static_cast<double>(m2p) +
+                         FmmCosts::m2p_term * static_cast<double>(far_terms)) +
          FmmCosts::m2l_pair * static_cast<double>(m2l_pair_count(order)) * static_cast<double>(m2l) +
          FmmCosts::p2m_term * terms * static_cast<double>(segments) +
          FmmCosts::shift_term * terms * static_cast<double>(shifts);

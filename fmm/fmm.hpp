@@ -96,8 +96,7 @@ struct FmmStats {
 ///   M2M / L2L per shift and moment term: 40 (34–40 µs per shift at p = 12).
 struct FmmCosts {
   static constexpr double m2l_pair = 0.28, p2m_term = 2.6, shift_term = 40;
-  static constexpr double m2p_term(int order) { return m2p_cost_per_term(order); }  // fmm/treecode.hpp
-  static constexpr double m2p_call(int order) { return m2p_cost_per_call(order); }
+  static constexpr double m2p_term = kM2pCostPerTerm, m2p_call = kM2pCostPerCall;  // fmm/treecode.hpp
 };
 
 /// The work of one evaluation in units of one exact (segment, target lane) interaction, from its

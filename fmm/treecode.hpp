@@ -49,18 +49,18 @@ struct TreecodeOptions {
 };
 
 /// Cost of one M2P (SegmentExpansion::evaluate for a block of targets) in exact P2P interactions
-/// per target lane, at expansion order p, truncated to p' ≤ p: m2p_cost_per_call(p) +
-/// m2p_cost_per_term(p) · harmonic_term_count(p' + 1) (the folded curl form's (p' + 2)² terms).
+/// per target lane, truncated to order p': kM2pCostPerCall + kM2pCostPerTerm ·
+/// harmonic_term_count(p' + 1) (the folded curl form's (p' + 2)² terms; the same at every order).
 /// Measured with bench/operator_benchmark on 1 thread of an AMD EPYC (Zen 5), 14 Dec 2026, against
 /// P2P/48 in the same runs (1.00–1.03 ns per interaction): M2P/2 … 12 fit 32 ns + 1.55 ns per term
 /// to within 8 % (M2P/10 249–260 ns, M2P/7 161–170 ns), i.e. 3.9 per call and 0.19 per term and
 /// lane; M2P/14 runs 6–11 % above the fit.
-inline constexpr double m2p_cost_per_term(int /*order*/) { return 0.19; }
-inline constexpr double m2p_cost_per_call(int /*order*/) { return 4.0; }
+inline constexpr double kM2pCostPerTerm = 0.19;
+inline constexpr double kM2pCostPerCall = 4.0;
 
 /// Smallest multipole cell of both fast evaluators (the default `min_far_size`): the cost balance
 /// with a margin. A cell whose exact sum costs less than 1.5 × its M2P at full order,
-/// 1.5 · (m2p_cost_per_call(p) + m2p_cost_per_term(p) · harmonic_term_count(p + 1)) segments (47 at
+/// 1.5 · (kM2pCostPerCall + kM2pCostPerTerm · harmonic_term_count(p + 1)) segments (47 at
 /// p = 10, 29 at p = 7, 16 at p = 4, 13 at p = 3), is summed exactly, and gets no moments. The
 /// margin pays for what a multipole cell costs besides its M2Ps: moments and curl form in memory
 /// (10 KB at p = 10), its M2M shift and its M2Ls. Scanned on the rotor wake at 10⁶ segments, 2
@@ -70,7 +70,7 @@ inline constexpr double m2p_cost_per_call(int /*order*/) { return 4.0; }
 /// 1.89–1.98 s with 515, 435, 392 MB. On the step-1800 free wake of the long-wake case (p = 3,
 /// θ = 0.8) 13 against 9: 0.41–0.43 s against 0.44–0.46 s, 233 against 245 MB.
 inline int default_min_far_size(int order) {
-  return static_cast<int>(1.5 * (m2p_cost_per_call(order) + m2p_cost_per_term(order) * harmonic_term_count(order + 1)));
+  return static_cast<int>(1.5 * (kM2pCostPerCall + kM2pCostPerTerm * harmonic_term_count(order + 1)));
 }
 
 /// The lowest order the tolerance picks (both fast evaluators; an explicit `order` may go lower).
