@@ -196,6 +196,12 @@ class Reader {
     return v;
   }
 
+  /// A choice among the spellings of EnumNames<E> (core/options.hpp).
+  template <NamedEnum E>
+  E choice(std::string_view key, E def) {
+    return *enum_from_string<E>(choice(key, std::string(to_string(def)), enum_names<E>()));
+  }
+
   Vec3 vec3(std::string_view key, const Vec3& def) {
     const toml::node* n = find(key);
     if (!n) return def;
@@ -564,8 +570,8 @@ void read_mesh_file(Reader& r, const toml::table& t, const Context& ctx, Surface
 
 /// The mesh of a closed surface, for the closed-surface check.
 Mesh closed_mesh_of(const SurfaceSpec& s) {
-  if (s.generator == "sphere") return make_sphere(s.sphere, s.name, s.group).mesh;
-  if (s.generator == "fuselage") return make_fuselage(s.fuselage, s.name, s.group).mesh;
+  if (s.generator == Generator::Sphere) return make_sphere(s.sphere, s.name, s.group).mesh;
+  if (s.generator == Generator::Fuselage) return make_fuselage(s.fuselage, s.name, s.group).mesh;
   return s.imported;
 }
 
@@ -574,26 +580,27 @@ SurfaceSpec read_surface(const toml::table& t, size_t index, const Context& ctx)
   SurfaceSpec s;
   s.name = r.string("name", "surface" + std::to_string(index));
   s.group = r.string("group", s.name);
-  s.generator = r.choice("generator", "flat-plate", {"flat-plate", "rotor", "sphere", "fuselage", "mesh"});
-  const bool closed_generator = s.generator == "sphere" || s.generator == "fuselage" || s.generator == "mesh";
+  s.generator = r.choice("generator", Generator::FlatPlate);
+  const bool closed_generator =
+      s.generator == Generator::Sphere || s.generator == Generator::Fuselage || s.generator == Generator::Mesh;
   s.closed = r.boolean("closed", closed_generator);
   if (s.closed != closed_generator)
     r.fail(t.get("closed"), "closed",
-           s.generator == "mesh" ? std::string("imported meshes are closed bodies in this version (a lifting surface needs a "
+           s.generator == Generator::Mesh ? std::string("imported meshes are closed bodies in this version (a lifting surface needs a "
                                                "trailing edge); leave out closed or set it to true")
-           : closed_generator ? "a " + s.generator + " is a closed body; leave out closed or set it to true"
-                            : "generator \"" + s.generator + "\" makes an open (lifting) surface; closed = true needs a "
+           : closed_generator ? "a " + std::string(to_string(s.generator)) + " is a closed body; leave out closed or set it to true"
+                            : "generator \"" + std::string(to_string(s.generator)) + "\" makes an open (lifting) surface; closed = true needs a "
                               "closed body (generator = \"sphere\")");
   if (s.is_rotor()) read_rotor(r, t, s.rotor);
-  else if (s.generator == "sphere") read_sphere(r, t, s.sphere);
-  else if (s.generator == "fuselage") read_fuselage(r, t, s.fuselage);
-  else if (s.generator == "mesh") read_mesh_file(r, t, ctx, s);
+  else if (s.generator == Generator::Sphere) read_sphere(r, t, s.sphere);
+  else if (s.generator == Generator::Fuselage) read_fuselage(r, t, s.fuselage);
+  else if (s.generator == Generator::Mesh) read_mesh_file(r, t, ctx, s);
   else read_flat_plate(r, s.plate);
   r.finish();
   if (s.closed) {
     // The check every closed mesh passes: consistent outward normals, no holes (thesis §4.4).
     const std::string problem = check_closed_mesh(closed_mesh_of(s)).problem();
-    const bool file = s.generator == "mesh";
+    const bool file = s.generator == Generator::Mesh;
     if (!problem.empty())
       r.fail(file ? t.get("file") : t.get("generator"), file ? "file" : "generator",
              "closed surface '" + s.name + "'" + (file ? " (" + s.mesh_file + ")" : std::string()) + ": " + problem);
@@ -700,8 +707,7 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
   if (const toml::table* t = top.table("simulation")) {
     Reader r(*t, "simulation", ctx, line_of(*t));
     c.name = r.string("name", file.stem().string());
-    c.type = r.choice("type", "steady", {"steady", "unsteady"}) == "steady" ? SimulationType::Steady
-                                                                             : SimulationType::Unsteady;
+    c.type = r.choice("type", SimulationType::Steady);
     if (t->get("steps")) c.steps = static_cast<int>(r.integer("steps", 0, 0, 100000000));
     else r.find("steps");
     c.revolutions = r.optional_number("revolutions", positive, "a positive number of revolutions");
@@ -739,7 +745,7 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
   if (const toml::table* t = top.table("solver")) {
     Reader r(*t, "solver", ctx, line_of(*t));
     c.lattice = *lattice_placement_from_string(r.choice("lattice", "quarter-chord", {"quarter-chord", "mesh"}));
-    c.evaluator = r.choice("evaluator", "auto", {"direct", "treecode", "fmm", "auto"});
+    c.evaluator = r.choice("evaluator", EvaluatorKind::Auto);
     if (const toml::table* ft = r.table("fmm")) {
       Reader f(*ft, "solver.fmm", ctx, line_of(*ft));
       c.fmm_tolerance = f.number("tolerance", 1e-6, [](double v) { return v >= 1e-14 && v <= 0.1; },
@@ -758,15 +764,15 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       c.fmm_verify_every = static_cast<int>(f.integer("verify_every", 50, 0, 1000000000));
       f.finish();
     }
-    c.linear = r.choice("linear", "lu", {"lu", "gmres"});
+    c.linear = r.choice("linear", LinearSolverKind::Lu);
     if (const toml::table* gt = r.table("gmres")) {
       Reader g(*gt, "solver.gmres", ctx, line_of(*gt));
       c.gmres_tolerance = g.optional_number("tolerance", [](double v) { return v >= 1e-15 && v < 1; },
                                             "a relative residual in [1e-15, 1)");
       c.gmres_restart = static_cast<int>(g.integer("restart", 60, 1, 10000));
       c.gmres_max_iterations = static_cast<int>(g.integer("max_iterations", 1000, 1, 100000000));
-      c.gmres_matvec = g.choice("matvec", "dense", {"dense", "fmm"});
-      c.gmres_preconditioner = g.choice("preconditioner", "near-field", {"near-field", "none"});
+      c.gmres_matvec = g.choice("matvec", GmresMatvec::Dense);
+      c.gmres_preconditioner = g.choice("preconditioner", GmresPreconditioner::NearField);
       c.gmres_near_radius = g.number("near_radius", 3.0, [](double v) { return v > 0 && v <= 100; },
                                      "a radius in (0, 100] mean panel sizes");
       g.finish();
@@ -776,10 +782,10 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     c.kernel.vatistas_n = static_cast<int>(r.integer("vatistas_n", 2, 1, 16));
     c.core_radius = r.number("core_radius", 0.0, non_negative, "a non-negative length");
     c.wake_core_radius = r.optional_number("wake_core_radius", non_negative, "a non-negative length");
-    c.core_growth = r.choice("core_growth", "none", {"none", "diffusion"});
+    c.core_growth = r.choice("core_growth", CoreGrowth::None);
     c.core_growth_factor = r.number("core_growth_factor", 1.0, [](double v) { return v >= 1 && v <= 1e6; },
                                     "an eddy-viscosity factor in [1, 1e6]");
-    c.convection = r.choice("convection", "predictor-corrector", {"euler", "predictor-corrector", "adams-bashforth2"});
+    c.convection = r.choice("convection", Convection::PredictorCorrector);
     r.finish();
   }
 
@@ -861,7 +867,7 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       throw InputError(ctx.file + (freestream_line > 0 ? ":" + std::to_string(freestream_line) : std::string()) +
                        ": key 'freestream.velocity': a steady case needs a non-zero free stream");
   } else {
-    if (c.core_growth == "diffusion" && !c.kinematic_viscosity)
+    if (c.core_growth == CoreGrowth::Diffusion && !c.kinematic_viscosity)
       throw InputError(where("freestream") +
                        ": key 'freestream.kinematic_viscosity': missing; solver.core_growth = \"diffusion\" needs the "
                        "fluid's kinematic viscosity (air at 15 °C: 1.46e-5 m²/s)");

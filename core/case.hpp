@@ -1,6 +1,6 @@
 #pragma once
 // Case files: TOML in, a validated CaseSpec out. This is the only layer that reads input files.
-// Every key, its default and its unit are documented in docs/case-format.md.
+// Every key, its default and its unit are documented in docs/case-file.md.
 //
 // Errors are InputError: the message names the file, the line (where TOML gives one), the dotted
 // key and what was expected; the command line turns them into exit code 2.
@@ -12,6 +12,7 @@
 
 #include "core/closed_body.hpp"
 #include "core/generators.hpp"
+#include "core/options.hpp"
 #include "core/surface.hpp"
 #include "core/vortex.hpp"
 
@@ -21,8 +22,6 @@ class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-enum class SimulationType { Steady, Unsteady };
 
 /// A rotor: blade geometry plus the motion of its hub frame.
 struct RotorSpec {
@@ -37,7 +36,7 @@ struct RotorSpec {
 struct SurfaceSpec {
   std::string name;
   std::string group;
-  std::string generator;  ///< "flat-plate", "rotor", "sphere", "fuselage", "mesh"
+  Generator generator = Generator::FlatPlate;
   FlatPlateParams plate;
   RotorSpec rotor;
   SphereParams sphere;
@@ -45,7 +44,7 @@ struct SurfaceSpec {
   Mesh imported;          ///< generator = "mesh": the mesh read from `mesh_file` (scaled, translated, merged)
   std::string mesh_file;  ///< as resolved (relative to the case file's folder)
   bool closed = false;    ///< a closed body (implied by the closed generators)
-  bool is_rotor() const { return generator == "rotor"; }
+  bool is_rotor() const { return generator == Generator::Rotor; }
 };
 
 struct CaseSpec {
@@ -69,7 +68,7 @@ struct CaseSpec {
   Vec3 ref_point = Vec3::Zero();
 
   LatticePlacement lattice = LatticePlacement::QuarterChord;
-  std::string evaluator = "auto";        ///< solver.evaluator: "direct", "treecode", "fmm" or "auto"
+  EvaluatorKind evaluator = EvaluatorKind::Auto;  ///< solver.evaluator
   double fmm_tolerance = 1e-6;           ///< solver.fmm.tolerance (relative L2 vs direct)
   std::optional<double> fmm_wake_tolerance;  ///< solver.fmm.wake_tolerance (default: fmm_tolerance)
   std::optional<int> fmm_order;          ///< solver.fmm.order (default: from the tolerance)
@@ -78,19 +77,19 @@ struct CaseSpec {
   std::optional<double> fmm_core_fraction;  ///< solver.fmm.core_fraction
   std::optional<double> fmm_segment_split;  ///< solver.fmm.segment_split
   int fmm_verify_every = 50;             ///< solver.fmm.verify_every (0: never)
-  std::string linear = "lu";             ///< solver.linear: "lu" or "gmres"
+  LinearSolverKind linear = LinearSolverKind::Lu;  ///< solver.linear
   std::optional<double> gmres_tolerance; ///< solver.gmres.tolerance (default 1e-8; fmm matvec: max(1e-8, fmm tolerance))
   int gmres_restart = 60;                ///< solver.gmres.restart
   int gmres_max_iterations = 1000;       ///< solver.gmres.max_iterations
-  std::string gmres_matvec = "dense";    ///< solver.gmres.matvec: "dense" or "fmm"
-  std::string gmres_preconditioner = "near-field";  ///< solver.gmres.preconditioner: "near-field" or "none"
+  GmresMatvec gmres_matvec = GmresMatvec::Dense;  ///< solver.gmres.matvec
+  GmresPreconditioner gmres_preconditioner = GmresPreconditioner::NearField;  ///< solver.gmres.preconditioner
   double gmres_near_radius = 3.0;        ///< solver.gmres.near_radius (mean panel sizes)
   SegmentKernel kernel;                  ///< solver.core_model, solver.vatistas_n
   double core_radius = 0.0;              ///< solver.core_radius (length)
   std::optional<double> wake_core_radius;  ///< solver.wake_core_radius (default core_radius)
-  std::string core_growth = "none";      ///< solver.core_growth: "none" or "diffusion" (wake cores, unsteady)
+  CoreGrowth core_growth = CoreGrowth::None;  ///< solver.core_growth (wake cores, unsteady)
   double core_growth_factor = 1.0;       ///< solver.core_growth_factor: eddy-viscosity factor δ
-  std::string convection = "predictor-corrector";  ///< solver.convection
+  Convection convection = Convection::PredictorCorrector;  ///< solver.convection
 
   std::optional<double> wake_length;     ///< wake.length (steady prescribed wake)
   bool root_vortex = true;               ///< wake.root_vortex
@@ -107,7 +106,7 @@ struct CaseSpec {
   double wake_tolerance() const { return fmm_wake_tolerance.value_or(fmm_tolerance); }
   /// d(rc²)/dt of the wake cores (core_growth_rate() of ν and δ with "diffusion", else 0).
   double wake_core_growth_rate() const {
-    return core_growth == "diffusion" && kinematic_viscosity ? core_growth_rate(*kinematic_viscosity, core_growth_factor)
+    return core_growth == CoreGrowth::Diffusion && kinematic_viscosity ? core_growth_rate(*kinematic_viscosity, core_growth_factor)
                                                               : 0.0;
   }
 

@@ -2,7 +2,7 @@
 // Closed (bluff) surfaces: sphere generators, the closed-mesh check, and the surface velocity and
 // pressure of a vortex-ring lattice on a closed body (thesis §4.4, §5.1).
 //
-// A closed surface has no wake. Its panels' normals point out of the body (DESIGN.md panel
+// A closed surface has no wake. Its panels' normals point out of the body (docs/cli.md panel
 // order), so a ring's circulation G is positive by the right-hand rule about the outward normal.
 // The ring lattice is a constant-doublet sheet: with the interior at rest, the exterior surface
 // potential is Φ = −G + const, so the ring circulations are unique only up to that constant

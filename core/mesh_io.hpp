@@ -23,7 +23,7 @@ struct ObjImport {
 /// accepted; faces with more than four corners are split into a triangle fan; other lines
 /// ignored). Vertices closer than `merge_tolerance` are merged (k-d tree, core/point_search) and
 /// faces rebuilt on the merged nodes; unused vertices are dropped. Face order gives the normals
-/// as in DESIGN.md (counter-clockwise seen from the normal side: OBJ's own convention).
+/// as in docs/cli.md, "Conventions" (counter-clockwise seen from the normal side: OBJ's own convention).
 /// Throws MeshFileError "FILE:LINE: what" on bad input.
 ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance);
 

@@ -42,7 +42,7 @@ struct Surface {
   double chord = 1.0;
 };
 
-/// Where the vortex rings sit relative to the mesh (DESIGN.md, "Vortex lattice placement").
+/// Where the vortex rings sit relative to the mesh (docs/theory.md, "Vortex lattice").
 enum class LatticePlacement {
   QuarterChord,   ///< rings shifted ¼ panel downstream, control points at the ¾-panel point (Katz & Plotkin)
   MeshCoincident  ///< rings on the mesh edges, control points at panel centroids (thesis, Mook et al.)

@@ -69,6 +69,14 @@ VortexSystem build_vortex_system(const std::vector<Lattice>& lattices, const std
   return sys;
 }
 
+void VortexSystem::update_wake_nodes(const std::vector<WakeStrip>& wakes) {
+  if (wakes.size() != wake_node_offset.size())
+    throw std::invalid_argument("VortexSystem::update_wake_nodes: not the wakes the system was built from");
+  for (size_t s = 0; s < wakes.size(); ++s)
+    if (wakes[s].width > 0 && wakes[s].rows() > 0)
+      nodes.middleCols(wake_node_offset[s], wakes[s].nodes.cols()) = wakes[s].nodes;
+}
+
 void VortexSystem::fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const {
   out.resize(segments.size());
   for (size_t i = 0; i < segments.size(); ++i) {

@@ -1,7 +1,7 @@
 #pragma once
 // All vortex rings of a configuration (bound lattices and their wakes) seen as one set of physical
 // segments, each listed once with the two rings it separates. A segment's net circulation is
-// G[plus] − G[minus] (DESIGN.md: never four segments per ring).
+// G[plus] − G[minus] (docs/cli.md, "Conventions": never four segments per ring).
 //
 // Global ring numbering: the bound rings of lattice 0, 1, … first, then the wake rings of wake
 // 0, 1, …. Global nodes: lattice nodes, then wake nodes, in the same order.
@@ -34,6 +34,9 @@ struct VortexSystem {
     /// a trailing filament piece from row r to r + 1 has r + 1/2). Bound segments: 0.
     double age = 0;
   };
+  /// Every node's position, lattices then wakes. Derived: a copy of the lattices' and wakes' own
+  /// nodes (they own the positions), made by build_vortex_system() and refreshed by
+  /// update_wake_nodes() when the wake moves without changing its topology.
   Points nodes;
   std::vector<Segment> segments;
   std::vector<int> bound_offset;       ///< per lattice: first global ring
@@ -45,6 +48,9 @@ struct VortexSystem {
   int num_wake_segments = 0;
 
   bool is_bound(int ring) const { return ring >= 0 && ring < num_bound_rings; }
+
+  /// Copies the wakes' node positions (the same wakes, same sizes, as at build time) into `nodes`.
+  void update_wake_nodes(const std::vector<WakeStrip>& wakes);
 
   /// SoA segments with net circulations G[plus] − G[minus] (G: one entry per global ring) and the
   /// core radii of `cores`.

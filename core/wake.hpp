@@ -22,7 +22,7 @@ struct WakeStrip {
   int ring(int r, int k) const { return r * (width - 1) + k; }
   Quads rings() const;
 
-  /// Shedding (DESIGN.md step 4): inserts `te` (3×width, the trailing edge at its new position)
+  /// Shedding (docs/architecture.md, step 4 of a time step): inserts `te` (3×width, the trailing edge at its new position)
   /// as row 0 in front of the existing rows, closing a new ring row of circulations `gamma_new`
   /// (width−1 entries: the previous step's trailing-edge bound circulations).
   void shed(const Points& te, const Eigen::VectorXd& gamma_new);

@@ -10,24 +10,6 @@
 
 namespace fastwake {
 
-std::string_view to_string(EvaluatorKind k) {
-  switch (k) {
-    case EvaluatorKind::Direct: return "direct";
-    case EvaluatorKind::Treecode: return "treecode";
-    case EvaluatorKind::Fmm: return "fmm";
-    case EvaluatorKind::Auto: return "auto";
-  }
-  return "?";
-}
-
-std::optional<EvaluatorKind> evaluator_kind_from_string(std::string_view s) {
-  if (s == "direct") return EvaluatorKind::Direct;
-  if (s == "treecode") return EvaluatorKind::Treecode;
-  if (s == "fmm") return EvaluatorKind::Fmm;
-  if (s == "auto") return EvaluatorKind::Auto;
-  return std::nullopt;
-}
-
 namespace {
 
 constexpr int kBlock = kWideBlock;

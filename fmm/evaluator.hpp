@@ -1,5 +1,5 @@
 #pragma once
-// The velocity-evaluator interface (DESIGN.md): velocities induced by a set of straight vortex
+// The velocity-evaluator interface (fmm/README.md): velocities induced by a set of straight vortex
 // segments at a set of target points. Implementations: direct summation (the reference), the
 // treecode (fmm/treecode.hpp) and the FMM (fmm/fmm.hpp), and "auto", which picks direct summation
 // or the FMM per evaluation.
@@ -9,19 +9,30 @@
 #include <string>
 #include <string_view>
 
+#include "core/options.hpp"
 #include "core/types.hpp"
 #include "core/vortex.hpp"
 
 namespace fastwake {
 
-enum class EvaluatorKind { Direct, Treecode, Fmm, Auto };
-std::string_view to_string(EvaluatorKind k);
-std::optional<EvaluatorKind> evaluator_kind_from_string(std::string_view s);
+/// How often "auto" took each evaluator (AutoEvaluator, fmm/fmm.hpp).
+struct AutoChoices {
+  long direct = 0, fmm = 0;
+  long fallbacks = 0;  ///< FMM calls that counted more work than direct summation
+  AutoChoices& operator+=(const AutoChoices& o) {
+    direct += o.direct;
+    fmm += o.fmm;
+    fallbacks += o.fallbacks;
+    return *this;
+  }
+};
 
 class VelocityEvaluator {
  public:
   virtual ~VelocityEvaluator() = default;
   virtual std::string_view name() const = 0;
+  /// "auto"'s choices so far; null for the other evaluators.
+  virtual const AutoChoices* auto_choices() const { return nullptr; }
   /// Writes to out (resized to 3×M) the velocity at each target column induced by all segments.
   virtual void induced_velocity(const Segments& segments, const Points& targets, Points& out) = 0;
 };

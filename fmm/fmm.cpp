@@ -386,16 +386,16 @@ void AutoEvaluator::induced_velocity(const Segments& segments, const Points& tar
   if (pairs < break_even_ || pairs < retry_at_) {
     direct_.induced_velocity(segments, targets, out);
     last_ = EvaluatorKind::Direct;
-    ++direct_calls_;
+    ++choices_.direct;
     return;
   }
   fmm_.induced_velocity(segments, targets, out);
   last_ = EvaluatorKind::Fmm;
-  ++fmm_calls_;
+  ++choices_.fmm;
   // A call with few targets sums directly inside the FMM (exact, and no slower): not a fallback.
   if (!fmm_.last_stats().summed_directly && fmm_.last_stats().work > kAutoWorkRatio * pairs) {
     retry_at_ = kAutoRetryGrowth * pairs;
-    ++fallbacks_;
+    ++choices_.fallbacks;
   } else {
     retry_at_ = 0;
   }

@@ -1,5 +1,5 @@
 #pragma once
-// Fast multipole method for the velocity of straight vortex segments (DESIGN.md, issue 4).
+// Fast multipole method for the velocity of straight vortex segments (docs/theory.md, "Fast evaluators").
 //
 // Two octrees: sources over the segment midpoints (cells cover their segments, fmm/octree.hpp) and
 // targets over the target points. Source cells carry the multipole moments of the treecode
@@ -157,12 +157,13 @@ class AutoEvaluator final : public VelocityEvaluator {
   std::string_view name() const override { return "auto"; }
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
 
+  const AutoChoices* auto_choices() const override { return &choices_; }
   /// The evaluator the last call used (Direct or Fmm), and the calls of each so far.
   EvaluatorKind last_choice() const { return last_; }
-  long direct_calls() const { return direct_calls_; }
-  long fmm_calls() const { return fmm_calls_; }
+  long direct_calls() const { return choices_.direct; }
+  long fmm_calls() const { return choices_.fmm; }
   /// Calls that found the FMM counting more work than direct summation.
-  long fmm_fallbacks() const { return fallbacks_; }
+  long fmm_fallbacks() const { return choices_.fallbacks; }
   const FmmEvaluator& fmm() const { return fmm_; }
   /// The interactions per evaluation from which the FMM is taken.
   double break_even() const { return break_even_; }
@@ -173,7 +174,7 @@ class AutoEvaluator final : public VelocityEvaluator {
   double break_even_;
   double retry_at_ = 0;  ///< after a fallback: interactions at which the FMM is tried again
   EvaluatorKind last_ = EvaluatorKind::Direct;
-  long direct_calls_ = 0, fmm_calls_ = 0, fallbacks_ = 0;
+  AutoChoices choices_;
 };
 
 }  // namespace fastwake

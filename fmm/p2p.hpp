@@ -3,7 +3,7 @@
 // against a contiguous range of segments (or a list of such ranges), SIMD over the block's
 // targets, the law of SegmentKernel (core/vortex.hpp, its scalar reference) for each pair.
 // DirectEvaluator calls it chunk by chunk of all segments in blocks of kWideBlock targets, the
-// treecode and the FMM with the near cells of one target block: one kernel, one loop (STYLE.md).
+// treecode and the FMM with the near cells of one target block: one kernel, one loop.
 //
 // Every target sums its sources one by one in range order, so for a given instruction set the
 // result does not depend on the thread count or on the target's place in its block. The

@@ -1,5 +1,5 @@
 #pragma once
-// Barnes–Hut treecode for the velocity of straight vortex segments (DESIGN.md, issue 4).
+// Barnes–Hut treecode for the velocity of straight vortex segments (docs/theory.md, "Fast evaluators").
 //
 // Sources: an Octree over the segment midpoints (fmm/octree.hpp) with exact multipole moments of
 // the vector potential per cell (fmm/expansion.hpp: P2M at the leaves, M2M up the tree).

@@ -1,11 +1,18 @@
 add_library(fastwake_solvers
+  circulation_solver.cpp
+  cli.cpp
+  coefficients.cpp
+  configuration.cpp
+  describe.cpp
   influence.cpp
   linear.cpp
   near_field.cpp
+  outputs.cpp
+  progress.cpp
+  run.cpp
+  simulation.cpp
   steady.cpp
   unsteady.cpp
-  run.cpp
-  cli.cpp
 )
 target_include_directories(fastwake_solvers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fastwake_solvers

@@ -5,10 +5,6 @@
 
 namespace fastwake {
 
-std::string_view to_string(LinearSolverKind k) { return k == LinearSolverKind::Lu ? "lu" : "gmres"; }
-std::string_view to_string(GmresMatvec m) { return m == GmresMatvec::Dense ? "dense" : "fmm"; }
-std::string_view to_string(GmresPreconditioner p) { return p == GmresPreconditioner::NearField ? "near-field" : "none"; }
-
 std::string GmresOptions::validate() const {
   if (!(tolerance > 0 && tolerance < 1)) return "gmres tolerance must be in (0, 1)";
   if (restart < 1) return "gmres restart must be at least 1";

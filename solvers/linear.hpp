@@ -1,5 +1,5 @@
 #pragma once
-// Linear solvers for the bound ring circulations (DESIGN.md step 6, issue 5).
+// Linear solvers for the bound ring circulations (docs/theory.md, "Closed bodies").
 //
 // A closed surface's rings are determined only up to a constant (thesis §4.4): the influence
 // matrix has the constant vector of each closed surface in its null space. Two paths:
@@ -19,17 +19,12 @@
 
 #include <Eigen/Dense>
 
+#include "core/options.hpp"
 #include "core/vortex_system.hpp"
 #include "fmm/evaluator.hpp"
 
 namespace fastwake {
 
-enum class LinearSolverKind { Lu, Gmres };
-enum class GmresMatvec { Dense, Fast };
-enum class GmresPreconditioner { NearField, None };
-std::string_view to_string(LinearSolverKind k);
-std::string_view to_string(GmresMatvec m);
-std::string_view to_string(GmresPreconditioner p);
 
 struct GmresOptions {
   double tolerance = 1e-8;    ///< stop when |b − A x| ≤ tolerance · |b|

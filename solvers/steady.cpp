@@ -1,10 +1,8 @@
 #include "solvers/steady.hpp"
 
-#include <chrono>
-#include <limits>
 #include <stdexcept>
 
-#include "solvers/near_field.hpp"
+#include "solvers/circulation_solver.hpp"
 
 namespace fastwake {
 
@@ -62,42 +60,21 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
     // Fixed surfaces: V_cp = 0, so a·G = −V∞·n.
     for (int i = 0; i < nb; ++i) rhs(i) = -freestream.dot(normals.col(i));
   }
-  Eigen::VectorXd Gb;
-  if (!gmres) {
+  Eigen::VectorXd Gb = Eigen::VectorXd::Zero(nb);
+  {
     ScopedTimer t(sol.times, "solve");
-    PinnedLU lu;
-    lu.factorize(std::move(A), sol.closed);
-    sol.rcond = lu.rcond();
-    Gb = lu.solve(rhs);
-    sol.transpiration = lu.transpiration();
-    sol.linear.solves = 1;
-    sol.linear.factorizations = 1;
-  } else {
-    ScopedTimer t(sol.times, "solve");
-    sol.rcond = std::numeric_limits<double>::quiet_NaN();
+    CirculationSolver solver(opt.linear, sol.closed, areas);
     std::unique_ptr<LinearOperator> op;
-    if (dense) op = std::make_unique<DenseOperator>(A);
+    if (!gmres) solver.factorize(std::move(A));
+    else if (dense) op = std::make_unique<DenseOperator>(A);
     else op = std::make_unique<InfluenceOperator>(*eval, sys, col, cps, normals, opt.core_radius, opt.core_radius);
-    std::unique_ptr<NearFieldPreconditioner> pre;
-    if (opt.linear.gmres.preconditioner == GmresPreconditioner::NearField) {
-      const auto t0 = std::chrono::steady_clock::now();
-      pre = make_near_field(opt.kernel, sol.lattices, sys, cps, normals, opt.core_radius, opt.linear.gmres.near_radius);
-      sol.linear.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      sol.linear.factorizations = 1;
-      sol.linear.near_field_nonzeros = pre->nonzeros();
-    }
-    GaugedOperator gauged(*op, sol.closed);
-    GaugedPreconditioner gp(pre.get(), sol.closed, areas);
-    Gmres solver(nb, opt.linear.gmres.restart);
-    Gb = Eigen::VectorXd::Zero(nb);
-    const Gmres::Result r = solver.solve(gauged, &gp, rhs, Gb, opt.linear.gmres.tolerance, opt.linear.gmres.max_iterations);
-    sol.transpiration.resize(static_cast<Eigen::Index>(sol.closed.size()));
-    for (size_t k = 0; k < sol.closed.size(); ++k)
-      sol.transpiration(static_cast<Eigen::Index>(k)) = Gb.segment(sol.closed[k].first, sol.closed[k].count).mean();
-    sol.linear.solves = 1;
-    sol.linear.last_iterations = sol.linear.total_iterations = sol.linear.max_iterations_used = r.iterations;
-    sol.linear.last_residual = sol.linear.max_residual = r.residual;
-    sol.linear.converged = r.converged;
+    const auto near_field = [&] {
+      return make_near_field(opt.kernel, sol.lattices, sys, cps, normals, opt.core_radius, opt.linear.gmres.near_radius);
+    };
+    solver.solve(op.get(), near_field, rhs, Gb, 0);
+    sol.rcond = solver.rcond();
+    sol.transpiration = solver.transpiration();
+    sol.linear = solver.summary();
   }
   sol.G.resize(sys.num_rings);
   for (int r = 0; r < sys.num_rings; ++r) sol.G(r) = Gb(col[static_cast<size_t>(r)]);
@@ -110,21 +87,8 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
     sol.mean_velocity = induced.colwise() + freestream;
     // Fixed surfaces: V_m − V_cp = V_m.
     sol.panel_loads = pressure_jump_loads(sys, sol.G, normals, areas, cps, sol.mean_velocity, Eigen::VectorXd(), ref);
-    sol.closed_flow.resize(ns);
-    const double q = ref.dynamic_pressure();
-    for (size_t s = 0; s < ns; ++s) {
-      if (!sol.surfaces[s].closed) continue;
-      const int o = sys.bound_offset[s], n = sol.lattices[s].num_rings();
-      sol.closed_flow[s] = closed_surface_flow(sol.lattices[s], sol.G.segment(o, n), sol.mean_velocity.middleCols(o, n),
-                                               freestream.replicate(1, n), ref.velocity);
-      for (int k = 0; k < n; ++k) {
-        const int i = o + k;
-        const Vec3 f = -q * sol.closed_flow[s].cp(k) * areas(i) * Vec3(normals.col(i));
-        sol.panel_loads.force.col(i) = f;
-        sol.panel_loads.moment.col(i) = Vec3(cps.col(i)).cross(f);
-        sol.panel_loads.dcp(i) = sol.closed_flow[s].cp(k);
-      }
-    }
+    sol.closed_flow = closed_surface_loads(sol.surfaces, sol.lattices, sys.bound_offset, sol.G, sol.mean_velocity,
+                                           freestream.replicate(1, nb), ref, sol.panel_loads);
     for (size_t s = 0; s < ns; ++s) {
       sol.surface_loads.push_back(
           integrate_loads(sol.panel_loads, sys.bound_offset[s], sol.lattices[s].num_rings(), ref.point));

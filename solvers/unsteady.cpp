@@ -9,18 +9,9 @@
 
 #include "core/closed_body.hpp"
 #include "solvers/faults.hpp"
-#include "solvers/near_field.hpp"
+#include "solvers/circulation_solver.hpp"
 
 namespace fastwake {
-
-std::string_view to_string(Convection c) {
-  switch (c) {
-    case Convection::Euler: return "euler";
-    case Convection::PredictorCorrector: return "predictor-corrector";
-    case Convection::AdamsBashforth2: return "adams-bashforth2";
-  }
-  return "?";
-}
 
 Pose FrameChain::pose(int step, double dt) const {
   Pose p;
@@ -80,6 +71,7 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
   for (size_t s = 0; s < surfaces_.size(); ++s) areas_.segment(offset_[s], body_lattices_[s].num_rings()) = body_lattices_[s].areas;
   G_ = Eigen::VectorXd::Zero(nb_);
   G_prev_ = G_;
+  circulation_ = std::make_unique<CirculationSolver>(opt_.linear, closed_, areas_);
 }
 
 void UnsteadySolver::place_surfaces() {
@@ -120,21 +112,20 @@ Points UnsteadySolver::all_wake_nodes() const {
 }
 
 void UnsteadySolver::scatter_wake_nodes(const Points& x) {
-  // Moves wake nodes in the strips and in the vortex system alike: the system's topology stays
-  // valid (only shedding changes it), so it is not rebuilt for a convection sub-step.
+  // The strips own the wake nodes; the vortex system's copy is refreshed where it is used
+  // (wake_velocity()), its topology staying valid until the next shedding.
   Eigen::Index o = 0;
-  for (size_t s = 0; s < wakes_.size(); ++s) {
-    WakeStrip& w = wakes_[s];
+  for (WakeStrip& w : wakes_) {
     if (w.num_rings() == 0) continue;
     w.nodes = x.middleCols(o, w.nodes.cols());
-    system_.nodes.middleCols(system_.wake_node_offset[s], w.nodes.cols()) = w.nodes;
     o += w.nodes.cols();
   }
 }
 
 void UnsteadySolver::wake_velocity(Points& u) {
   // Free stream + bound lattice + every wake at every wake node, circulations of the last solve.
-  // system_ is current: built by the last solve, wake nodes kept in step by scatter_wake_nodes().
+  // system_'s topology is that of the last solve; the wake may have moved since.
+  system_.update_wake_nodes(wakes_);
   const Points x = all_wake_nodes();
   Eigen::VectorXd G(system_.num_rings);
   std::vector<Eigen::VectorXd> bound;
@@ -277,6 +268,8 @@ void UnsteadySolver::advance() {
 void UnsteadySolver::solve_and_load() {
   const bool gmres = opt_.linear.kind == LinearSolverKind::Gmres;
   const bool dense = !gmres || opt_.linear.gmres.matvec == GmresMatvec::Dense;
+  // Bodies in relative motion: the blocks between them and the near field change every step.
+  if (!rigid_) circulation_->invalidate();
   {
     ScopedTimer t(times_, "assemble");
     rebuild_system();
@@ -303,7 +296,6 @@ void UnsteadySolver::solve_and_load() {
           A_.block(oi, oj, ni, nj) = block;
         }
       }
-      lu_.invalidate();
     }
   }
   // Wake-induced velocity at the control points (bound circulations zero in this evaluation).
@@ -321,46 +313,19 @@ void UnsteadySolver::solve_and_load() {
     Eigen::VectorXd rhs(nb_);
     for (int i = 0; i < nb_; ++i)
       rhs(i) = (Vec3(cp_velocity_.col(i)) - freestream_ - Vec3(v_wake.col(i))).dot(Vec3(normals_.col(i)));
-    ++linear_.solves;
-    if (!gmres) {
-      if (!lu_.factorized()) {
-        lu_.factorize(A_, closed_);
-        if (!(lu_.rcond() > 1e-12))
-          throw NumericalFault(step_, "the influence matrix is singular to working precision (rcond estimate " +
-                                          std::to_string(lu_.rcond()) + "): coincident or overlapping surfaces?");
-      }
-      G_ = lu_.solve(rhs);
-      linear_.factorizations = lu_.factorizations();
-    } else {
-      // GMRES from the previous step's circulations (G_ still holds them).
-      std::unique_ptr<LinearOperator> op;
-      if (dense) op = std::make_unique<DenseOperator>(A_);
-      else {
-        std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
-        for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
-        op = std::make_unique<InfluenceOperator>(*evaluator_, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake);
-      }
-      if (opt_.linear.gmres.preconditioner == GmresPreconditioner::NearField && (!near_field_ || !rigid_)) {
-        // Bodies in relative motion: their near fields change every step.
-        const auto t0 = std::chrono::steady_clock::now();
-        auto nf = make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
-        linear_.near_field_nonzeros = nf->nonzeros();
-        near_field_ = std::move(nf);
-        linear_.setup_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        ++linear_.factorizations;
-      }
-      if (!gmres_) gmres_ = std::make_unique<Gmres>(nb_, opt_.linear.gmres.restart);
-      GaugedOperator gauged(*op, closed_);
-      GaugedPreconditioner gp(near_field_.get(), closed_, areas_);
-      const Gmres::Result r = gmres_->solve(gauged, &gp, rhs, G_, opt_.linear.gmres.tolerance, opt_.linear.gmres.max_iterations);
-      linear_.last_iterations = r.iterations;
-      linear_.total_iterations += r.iterations;
-      linear_.max_iterations_used = std::max(linear_.max_iterations_used, r.iterations);
-      linear_.last_residual = r.residual;
-      linear_.max_residual = std::max(linear_.max_residual, r.residual);
-      linear_.converged = linear_.converged && r.converged;
+    if (!circulation_->factorized()) circulation_->factorize(A_);
+    // GMRES from the previous step's circulations (G_ still holds them).
+    std::unique_ptr<LinearOperator> op;
+    if (gmres && dense) op = std::make_unique<DenseOperator>(A_);
+    else if (gmres) {
+      std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
+      for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
+      op = std::make_unique<InfluenceOperator>(*evaluator_, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake);
     }
-    if (!G_.allFinite()) throw NumericalFault(step_, "bound ring circulations became non-finite");
+    const auto near_field = [&] {
+      return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
+    };
+    circulation_->solve(op.get(), near_field, rhs, G_, step_);
   }
   {
     ScopedTimer t(times_, "loads");
@@ -375,23 +340,9 @@ void UnsteadySolver::solve_and_load() {
     rel.colwise() += freestream_;
     const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;
     loads_ = pressure_jump_loads(system_, Gall, normals_, areas_, cps_, rel, dGdt, ref_);
-    // Closed surfaces: steady Bernoulli with the surface velocity (∂Φ/∂t left out, see
-    // core/closed_body.cpp); force −q·Cp·A·n at the control point, dcp = Cp.
-    const double q = ref_.dynamic_pressure();
-    for (size_t s = 0; s < surfaces_.size(); ++s) {
-      if (!surfaces_[s].closed) continue;
-      const int o = offset_[s], n = lattices_[s].num_rings();
-      Points onset = -cp_velocity_.middleCols(o, n);
-      onset.colwise() += freestream_;
-      const ClosedSurfaceFlow f = closed_surface_flow(lattices_[s], G_.segment(o, n), rel.middleCols(o, n), onset, ref_.velocity);
-      for (int k = 0; k < n; ++k) {
-        const int i = o + k;
-        const Vec3 force = -q * f.cp(k) * areas_(i) * Vec3(normals_.col(i));
-        loads_.force.col(i) = force;
-        loads_.moment.col(i) = Vec3(cps_.col(i)).cross(force);
-        loads_.dcp(i) = f.cp(k);
-      }
-    }
+    Points onset = -cp_velocity_;
+    onset.colwise() += freestream_;
+    closed_surface_loads(surfaces_, lattices_, offset_, G_, rel, onset, ref_, loads_);
     if (!loads_.force.allFinite()) throw NumericalFault(step_, "panel loads became non-finite");
   }
 }

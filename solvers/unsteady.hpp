@@ -1,6 +1,6 @@
 #pragma once
 // Time-marching unsteady vortex-lattice solver with a force-free wake (thesis ch. 4, §5.2, §5.5;
-// DESIGN.md "Data flow of one time step").
+// docs/architecture.md, "One time step").
 //
 // Surfaces are given in body axes and placed each step by their frame chain. Each lifting surface
 // owns a structured wake strip (core/wake.hpp) shed from its trailing edge; the newest wake ring
@@ -16,14 +16,13 @@
 #include "core/wake.hpp"
 #include "fmm/evaluator.hpp"
 #include "fmm/treecode.hpp"
+#include "solvers/circulation_solver.hpp"
 #include "solvers/influence.hpp"
 #include "solvers/linear.hpp"
 #include "solvers/timing.hpp"
 
 namespace fastwake {
 
-enum class Convection { Euler, PredictorCorrector, AdamsBashforth2 };
-std::string_view to_string(Convection c);
 
 struct UnsteadyOptions {
   LatticePlacement placement = LatticePlacement::QuarterChord;
@@ -73,6 +72,8 @@ class UnsteadySolver {
   int step() const { return step_; }
   double time() const { return step_ * opt_.dt; }
   size_t num_surfaces() const { return surfaces_.size(); }
+  /// The surfaces in body axes (as given).
+  const std::vector<Surface>& surfaces() const { return surfaces_; }
   const Surface& surface(size_t s) const { return surfaces_[s]; }
   const Lattice& lattice(size_t s) const { return lattices_[s]; }  ///< inertial positions
   const WakeStrip& wake(size_t s) const { return wakes_[s]; }
@@ -84,9 +85,9 @@ class UnsteadySolver {
   ForceMoment surface_load(size_t s) const;
   int wake_nodes() const;
   int wake_segments() const { return system_.num_wake_segments; }
-  int factorizations() const { return opt_.linear.kind == LinearSolverKind::Lu ? lu_.factorizations() : linear_.factorizations; }
+  int factorizations() const { return circulation_->summary().factorizations; }
   /// GMRES statistics over all solves (lu: solves and factorisations only).
-  const LinearSummary& linear_summary() const { return linear_; }
+  const LinearSummary& linear_summary() const { return circulation_->summary(); }
   bool rigid() const { return rigid_; }
   /// Number of rigid bodies (distinct frame chains); blocks between different bodies are
   /// recomputed every step, blocks within one body never.
@@ -138,10 +139,7 @@ class UnsteadySolver {
   VortexSystem system_;
   Eigen::MatrixXd A_;
   bool assembled_ = false;  ///< A_ holds the influence matrix (blocks between bodies: of this step)
-  LinearSummary linear_;
-  std::unique_ptr<Gmres> gmres_;
-  std::unique_ptr<Preconditioner> near_field_;
-  PinnedLU lu_;  ///< A_ with one ring per closed surface pinned (thesis §4.4), made consistent
+  std::unique_ptr<CirculationSolver> circulation_;  ///< LU of A_ or GMRES, shared with the steady solver
   std::vector<ClosedBlock> closed_;  ///< rings of the closed surfaces (global bound order)
   Points cps_, normals_, cp_velocity_;
   Eigen::VectorXd areas_;

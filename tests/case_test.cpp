@@ -1,4 +1,4 @@
-// fastwake::read_case: the case-file schema of docs/case-format.md, its defaults, its error
+// fastwake::read_case: the case-file schema of docs/case-file.md, its defaults, its error
 // messages (file, line, dotted key, what was expected, "did you mean") and the --set overrides.
 #include <gtest/gtest.h>
 
@@ -17,6 +17,10 @@ namespace fs = std::filesystem;
 using fastwake::CaseSpec;
 using fastwake::InputError;
 using fastwake::read_case;
+using fastwake::CoreGrowth;
+using fastwake::EvaluatorKind;
+using fastwake::Generator;
+using fastwake::LinearSolverKind;
 
 // Substring checks that print the whole message on failure (plain GoogleTest, no gmock).
 #define EXPECT_HAS(text, part)                                                                 \
@@ -130,8 +134,8 @@ TEST_F(CaseFile, ValidCaseHasTheFileValuesAndTheDocumentedDefaults) {
   EXPECT_EQ(c.ref_point, fastwake::Vec3(0.25, 0, 0));
   // [solver], [wake], [output] absent: defaults.
   EXPECT_EQ(c.lattice, fastwake::LatticePlacement::QuarterChord);
-  EXPECT_EQ(c.evaluator, "auto");
-  EXPECT_EQ(c.linear, "lu");
+  EXPECT_EQ(c.evaluator, EvaluatorKind::Auto);
+  EXPECT_EQ(c.linear, LinearSolverKind::Lu);
   EXPECT_EQ(c.kernel.model, fastwake::CoreModel::Vatistas);
   EXPECT_EQ(c.kernel.vatistas_n, 2);
   EXPECT_EQ(c.core_radius, 0.0);
@@ -143,7 +147,7 @@ TEST_F(CaseFile, ValidCaseHasTheFileValuesAndTheDocumentedDefaults) {
   const fastwake::SurfaceSpec& s = c.surfaces[0];
   EXPECT_EQ(s.name, "wing");
   EXPECT_EQ(s.group, "wing") << "group defaults to the surface name";
-  EXPECT_EQ(s.generator, "flat-plate");
+  EXPECT_EQ(s.generator, Generator::FlatPlate);
   EXPECT_DOUBLE_EQ(s.plate.span, 8.0);
   EXPECT_DOUBLE_EQ(s.plate.chord, 1.0);
   EXPECT_DOUBLE_EQ(s.plate.alpha_deg, 5.0);
@@ -412,8 +416,8 @@ TEST_F(CaseFile, BadChoiceListsTheAllowedValuesAndSuggests) {
 }
 
 TEST_F(CaseFile, EvaluatorChoicesAndTheirAccuracyTable) {
-  EXPECT_EQ(read_case(write("eval.toml", kWing + "[solver]\nevaluator = \"fmm\"\n")).evaluator, "fmm");
-  EXPECT_EQ(read_case(write("eval.toml", kWing), {"solver.evaluator=direct"}).evaluator, "direct");
+  EXPECT_EQ(read_case(write("eval.toml", kWing + "[solver]\nevaluator = \"fmm\"\n")).evaluator, EvaluatorKind::Fmm);
+  EXPECT_EQ(read_case(write("eval.toml", kWing), {"solver.evaluator=direct"}).evaluator, EvaluatorKind::Direct);
   const fs::path f = write("eval.toml", kWing + "[solver]\nevaluator = \"fmn\"\n");
   const std::string m = error_of(f);
   EXPECT_HAS(m, (f.string() + ":22:"));
@@ -422,7 +426,7 @@ TEST_F(CaseFile, EvaluatorChoicesAndTheirAccuracyTable) {
   // The treecode with its accuracy table.
   const CaseSpec c = read_case(write("tree.toml", kWing + "[solver]\nevaluator = \"treecode\"\n[solver.fmm]\n"
                                                           "tolerance = 1e-9\norder = 12\ntheta = 0.3\nleaf_size = 32\n"));
-  EXPECT_EQ(c.evaluator, "treecode");
+  EXPECT_EQ(c.evaluator, EvaluatorKind::Treecode);
   EXPECT_EQ(c.fmm_tolerance, 1e-9);
   EXPECT_EQ(c.fmm_order, 12);
   EXPECT_EQ(c.fmm_theta, 0.3);
@@ -538,7 +542,7 @@ TEST_F(CaseFile, SetOverridesNumbersStringsArraysAndNewTables) {
   EXPECT_EQ(c.surfaces[0].plate.chord, 2.0);
   EXPECT_EQ(c.surfaces[0].plate.span, 12.0);
   EXPECT_EQ(c.surfaces[0].plate.spanwise_panels, 4);
-  EXPECT_EQ(c.evaluator, "direct") << "a value that is not TOML is taken as a string";
+  EXPECT_EQ(c.evaluator, EvaluatorKind::Direct) << "a value that is not TOML is taken as a string";
   EXPECT_EQ(c.lattice, fastwake::LatticePlacement::MeshCoincident);
   EXPECT_EQ(c.name, "quoted");
   EXPECT_EQ(c.freestream, fastwake::Vec3(1, 0, 0.1));
@@ -684,13 +688,13 @@ TEST_F(CaseFile, UnsteadyWingNeedsDtAndAReferenceSpeed) {
 
 TEST_F(CaseFile, CoreGrowthNeedsTheKinematicViscosity) {
   const CaseSpec plain = read_case(write("plain.toml", kRotor));
-  EXPECT_EQ(plain.core_growth, "none");
+  EXPECT_EQ(plain.core_growth, CoreGrowth::None);
   EXPECT_EQ(plain.core_growth_factor, 1.0);
   EXPECT_FALSE(plain.kinematic_viscosity);
   const CaseSpec grown = read_case(write("grow.toml", kRotor),
                                    {"solver.core_growth=\"diffusion\"", "solver.core_growth_factor=20",
                                     "freestream.kinematic_viscosity=1.46e-5"});
-  EXPECT_EQ(grown.core_growth, "diffusion");
+  EXPECT_EQ(grown.core_growth, CoreGrowth::Diffusion);
   EXPECT_EQ(grown.core_growth_factor, 20.0);
   EXPECT_EQ(*grown.kinematic_viscosity, 1.46e-5);
   const std::string m = error_of(write("nonu.toml", kRotor), {"solver.core_growth=\"diffusion\""});
@@ -704,7 +708,7 @@ TEST_F(CaseFile, CoreGrowthNeedsTheKinematicViscosity) {
 }
 
 TEST_F(CaseFile, SetAddressesASurfaceByItsName) {
-  // DESIGN.md's example: --set rotor.collective_deg=5 for the surface named "rotor".
+  // docs/case-file.md's example: --set rotor.collective_deg=5 for the surface named "rotor".
   const CaseSpec c = read_case(write("rotor.toml", kRotor), {"rotor.collective_deg=5", "rotor.blades=3"});
   EXPECT_EQ(c.surfaces[0].rotor.params.collective_deg, 5.0);
   EXPECT_EQ(c.surfaces[0].rotor.params.blades, 3);

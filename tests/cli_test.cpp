@@ -1,4 +1,4 @@
-// The `fastwake` command line, run as a separate process (DESIGN.md "Command line and outputs"):
+// The `fastwake` command line, run as a separate process (docs/cli.md):
 // exit codes, messages on stderr, and the files a run leaves in its output folder.
 #include <gtest/gtest.h>
 

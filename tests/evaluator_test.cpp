@@ -203,8 +203,8 @@ TEST(Evaluator, FactoryBuildsDirectWithItsKernel) {
 
 TEST(Evaluator, KindNamesRoundTrip) {
   for (EvaluatorKind k : {EvaluatorKind::Direct, EvaluatorKind::Treecode, EvaluatorKind::Fmm})
-    EXPECT_EQ(evaluator_kind_from_string(to_string(k)), k);
-  EXPECT_FALSE(evaluator_kind_from_string("Direct").has_value());
+    EXPECT_EQ(enum_from_string<EvaluatorKind>(to_string(k)), k);
+  EXPECT_FALSE(enum_from_string<EvaluatorKind>("Direct").has_value());
 }
 
 }  // namespace

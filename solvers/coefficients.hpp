@@ -1,0 +1,79 @@
+#pragma once
+// The coefficients of a solver state, in one place: the case's body axes, the wind axes (lift,
+// drag, side force), rotor thrust and torque coefficients, and their average over a window.
+//   wind axes: drag along V∞ (x without a free stream), lift = normalise(drag × ŷ) (z when V∞ is
+//              along y), side = lift × drag;
+//   rotors:    CT = T / (ρ π Ω² R⁴), CQ = Q / (ρ π Ω² R⁵), T along the hub's z axis, Q the torque
+//              the drive supplies (moments about the hub).
+#include <string>
+#include <vector>
+
+#include "core/kinematics.hpp"
+#include "core/loads.hpp"
+#include "core/surface.hpp"
+#include "core/vortex_system.hpp"
+#include "core/wake.hpp"
+#include "solvers/configuration.hpp"
+
+namespace fastwake {
+
+/// Coefficients in the case's axes plus wind-axis lift, drag and side force.
+struct AeroCoefficients {
+  Coefficients body;
+  double CL = 0, CD = 0, CY = 0;
+};
+
+/// Coefficients of one group (final step, or averaged over the window).
+struct GroupCoefficients {
+  std::string name;
+  AeroCoefficients c;
+  bool rotor = false;
+  double CT = 0, CQ = 0;
+};
+
+Vec3 drag_direction(const Vec3& freestream);
+Vec3 lift_direction(const Vec3& freestream);
+AeroCoefficients wind_axes(const Coefficients& c, const Vec3& freestream);
+
+/// What the coefficients and the writers read from a solver state, whichever solver produced it
+/// (pointers into the solver, valid until its next step).
+struct Snapshot {
+  const std::vector<Surface>* surfaces = nullptr;
+  std::vector<const Lattice*> lattices;
+  std::vector<const WakeStrip*> wakes;
+  std::vector<Eigen::VectorXd> G;           ///< bound, per surface
+  std::vector<Eigen::VectorXd> wake_gamma;  ///< per surface
+  const PanelLoads* panels = nullptr;
+  std::vector<int> offset;                  ///< per surface: first bound ring in `panels`
+  std::vector<Pose> poses;                  ///< per surface (identity for steady)
+  const CoreRadii* cores = nullptr;         ///< unsteady cases with growing wake cores, else null
+  bool empty() const { return surfaces == nullptr; }
+};
+
+/// Coefficients of one state: total, per group, and CT/CQ of rotor groups.
+struct StepCoefficients {
+  AeroCoefficients total;
+  std::vector<GroupCoefficients> groups;
+};
+
+StepCoefficients step_coefficients(const Snapshot& st, const Configuration& cfg, const ReferenceValues& ref,
+                                   const Vec3& freestream);
+/// Per surface: its name and coefficients (moments about the reference point).
+std::vector<std::pair<std::string, AeroCoefficients>> surface_coefficients(const Snapshot& st,
+                                                                          const ReferenceValues& ref,
+                                                                          const Vec3& freestream);
+
+/// Running mean of step coefficients over the averaging window.
+class CoefficientAverage {
+ public:
+  void add(const StepCoefficients& k);
+  /// The mean of the steps added (zero before the first).
+  StepCoefficients mean() const;
+  int count() const { return n_; }
+
+ private:
+  int n_ = 0;
+  StepCoefficients sum_;
+};
+
+}  // namespace fastwake

@@ -1,0 +1,110 @@
+// `fastwake check`: what a case would run, in words.
+#include <algorithm>
+#include <sstream>
+
+#include "solvers/configuration.hpp"
+
+namespace fastwake {
+
+namespace {
+
+void describe_time(std::ostream& os, const CaseSpec& c) {
+  const TimeSettings t = resolve_time(c);
+  os << "  " << t.steps << " steps of dt = " << t.dt;
+  if (t.steps_per_rev > 0)
+    os << " (" << t.steps_per_rev << " steps per revolution, " << t.steps / t.steps_per_rev << " revolutions)";
+  os << ", convection " << to_string(c.convection) << ", averaging the last " << t.window << " steps\n";
+  os << "  wake: free, root vortex " << (c.root_vortex ? "on" : "off") << ", shedding from step " << c.wake_start_step
+     << ", "
+     << (c.wake_max_rows > 0 ? "at most " + std::to_string(c.wake_max_rows) + " rows" : std::string("all rows kept"))
+     << "\n";
+}
+
+void describe_surface(std::ostream& os, const SurfaceSpec& s) {
+  const std::string head = "'" + s.name + "' (group '" + s.group + "'): ";
+  switch (s.generator) {
+    case Generator::Rotor: {
+      const RotorParams& p = s.rotor.params;
+      os << "  rotor " << head << p.blades << " blades, R " << p.radius << ", c " << p.chord << ", collective "
+         << p.collective_deg << " deg, twist " << p.twist_deg << " deg, precone " << p.precone_deg << " deg, "
+         << s.rotor.omega << " rad/s " << (p.counter_clockwise ? "ccw" : "cw") << ", " << p.chordwise_panels << " x "
+         << p.spanwise_panels << " panels per blade\n";
+      return;
+    }
+    case Generator::Sphere: {
+      const SphereParams& p = s.sphere;
+      os << "  closed surface " << head << "sphere, radius " << p.radius << ", center " << p.center.transpose() << ", "
+         << (p.mesh == SphereMesh::LatLong
+                 ? "lat-long " + std::to_string(p.latitude_panels) + " x " + std::to_string(p.longitude_panels)
+                 : "cube sphere 6 x " + std::to_string(p.cube_divisions) + "^2")
+         << ", " << p.num_panels() << " panels, no wake\n";
+      return;
+    }
+    case Generator::Fuselage: {
+      const FuselageParams& p = s.fuselage;
+      static const char* ends[] = {"elliptic", "ogive", "cone"};
+      os << "  closed surface " << head << "fuselage, length " << p.length << ", max diameter " << p.max_diameter
+         << ", nose " << ends[static_cast<int>(p.nose)] << " " << p.nose_length << ", tail "
+         << ends[static_cast<int>(p.tail)] << " " << p.tail_length << ", height ratio " << p.height_ratio << ", "
+         << p.axial_panels << " x " << p.circumferential_panels << " panels, no wake\n";
+      return;
+    }
+    case Generator::Mesh:
+      os << "  closed surface " << head << "mesh " << s.mesh_file << ", " << s.imported.num_nodes() << " nodes, "
+         << s.imported.num_panels() << " panels, no wake\n";
+      return;
+    case Generator::FlatPlate:
+      os << "  surface " << head << to_string(s.generator) << ", span " << s.plate.span << ", chord " << s.plate.chord
+         << ", alpha " << s.plate.alpha_deg << " deg, " << s.plate.chordwise_panels << " x " << s.plate.spanwise_panels
+         << " panels (" << to_string(s.plate.chordwise_spacing) << " x " << to_string(s.plate.spanwise_spacing)
+         << ")\n";
+      return;
+  }
+}
+
+void describe_solver(std::ostream& os, const CaseSpec& c) {
+  os << "  lattice " << to_string(c.lattice) << ", evaluator " << to_string(c.evaluator) << ", linear "
+     << to_string(c.linear) << ", core " << to_string(c.kernel.model) << " (n = " << c.kernel.vatistas_n
+     << ", rc = " << c.core_radius << ", wake rc = " << c.wake_core_radius.value_or(c.core_radius) << ")\n";
+  if (c.type == SimulationType::Unsteady && c.core_growth == CoreGrowth::Diffusion)
+    os << "  wake cores grow by diffusion: rc² = rc_wake² + 4·α·δ·ν·age with ν = " << *c.kinematic_viscosity
+       << ", δ = " << c.core_growth_factor << " (d(rc²)/dt = " << c.wake_core_growth_rate() << ")\n";
+}
+
+void describe_gmres(std::ostream& os, const CaseSpec& c) {
+  os << "  gmres: tolerance " << resolved_gmres(c).tolerance << ", restart " << c.gmres_restart << ", at most "
+     << c.gmres_max_iterations << " products, matvec " << to_string(c.gmres_matvec) << ", preconditioner "
+     << to_string(c.gmres_preconditioner);
+  if (c.gmres_preconditioner == GmresPreconditioner::NearField) os << " (radius " << c.gmres_near_radius << " panel sizes)";
+  os << "\n";
+}
+
+}  // namespace
+
+std::string describe_case(const CaseSpec& c) {
+  const Configuration cfg = build_configuration(c);
+  const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
+  std::ostringstream os;
+  const bool unsteady = c.type == SimulationType::Unsteady;
+  os << "case '" << c.name << "' (" << c.file.string() << "): "
+     << (unsteady ? "unsteady free-wake vortex-lattice simulation" : "steady vortex-lattice solution") << "\n";
+  os << "  free stream " << c.freestream.transpose() << ", density " << c.density << "\n";
+  os << "  reference: V " << ref.velocity << ", area " << ref.area << ", length " << ref.length << ", point "
+     << ref.point.transpose() << "\n";
+  describe_solver(os, c);
+  if (unsteady)
+    describe_time(os, c);
+  else if (std::any_of(cfg.surfaces.begin(), cfg.surfaces.end(), [](const Surface& s) { return s.lifting; }))
+    os << "  wake: flat, " << resolve_wake_length(c, cfg.surfaces, ref) << " long along the free stream\n";
+  else
+    os << "  wake: none (closed bodies only)\n";
+  int panels = 0;
+  for (const Surface& s : cfg.surfaces) panels += s.mesh.num_panels();
+  for (const SurfaceSpec& s : c.surfaces) describe_surface(os, s);
+  os << "  " << panels << " bound panels in all\n";
+  if (c.linear == LinearSolverKind::Gmres) describe_gmres(os, c);
+  if (c.probes.cols() > 0) os << "  " << c.probes.cols() << " velocity probes (probes.csv)\n";
+  return os.str();
+}
+
+}  // namespace fastwake

@@ -1,0 +1,373 @@
+#include "solvers/outputs.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "core/writers.hpp"
+#include "fmm/fmm.hpp"
+#include "solvers/simulation.hpp"
+
+namespace fastwake {
+
+std::vector<std::string> output_files() {
+  return {"loads.csv", "summary.json", "spanwise.csv", "probes.csv", "vtk"};
+}
+
+namespace {
+
+/// loads.csv: one row per step, appended and flushed every step, so a stopped run keeps its history.
+class LoadsCsv final : public Output {
+ public:
+  explicit LoadsCsv(const RunContext& ctx)
+      : verify_column_(ctx.c.type == SimulationType::Unsteady && ctx.c.evaluator != EvaluatorKind::Direct &&
+                       ctx.c.fmm_verify_every > 0) {
+    std::vector<std::string> header{"step", "time", "CFx", "CFy", "CFz", "CMx", "CMy", "CMz"};
+    for (const auto& g : ctx.cfg.groups) {
+      for (const char* k : {"CFx", "CFy", "CFz", "CMx", "CMy", "CMz"}) header.push_back(g + "." + k);
+      if (ctx.cfg.rotor(g)) {
+        header.push_back(g + ".CT");
+        header.push_back(g + ".CQ");
+      }
+    }
+    if (verify_column_) header.push_back("verify_rel_l2");
+    const std::filesystem::path file = ctx.dir / "loads.csv";
+    out_.open(file, std::ios::trunc);
+    if (!out_) throw std::runtime_error("cannot write " + file.string());
+    for (size_t i = 0; i < header.size(); ++i) out_ << (i ? "," : "") << header[i];
+    out_ << "\n";
+  }
+
+  void step(const StepRecord& r) override {
+    auto put = [&](double v) { out_ << ',' << csv_number(v); };
+    auto six = [&](const Coefficients& c) {
+      for (int i = 0; i < 3; ++i) put(c.CF(i));
+      for (int i = 0; i < 3; ++i) put(c.CM(i));
+    };
+    out_ << r.step;
+    put(r.time);
+    six(r.coefficients.total.body);
+    for (const auto& g : r.coefficients.groups) {
+      six(g.c.body);
+      if (g.rotor) {
+        put(g.CT);
+        put(g.CQ);
+      }
+    }
+    if (verify_column_) {
+      if (std::isnan(r.verify_error)) out_ << ",";
+      else put(r.verify_error);
+    }
+    out_ << "\n";
+    out_.flush();
+  }
+
+ private:
+  bool verify_column_;
+  std::ofstream out_;
+};
+
+/// vtk/: surfaces (dCp, G, normals) and wakes (G, and rc when cores grow) every output.every
+/// steps and at the last, and the .pvd series; on a fault, the state it stopped in.
+class VtkSeries final : public Output {
+ public:
+  explicit VtkSeries(const RunContext& ctx)
+      : dir_(ctx.dir / "vtk"), every_(ctx.c.vtk_every), pvd_(ctx.c.file.stem().string() + ".pvd") {}
+
+  void step(const StepRecord& r) override {
+    if (r.step % every_ == 0 || r.last) write(r.step, r.time, r.state);
+  }
+  void fault(int step, double time, const Snapshot& st) override {
+    if (st.empty()) return;
+    try {
+      write(step, time, st);
+    } catch (const std::exception&) {
+      // The fault is what the user needs to see; a state that cannot be written adds nothing.
+    }
+  }
+
+ private:
+  void write(int step, double time, const Snapshot& st);
+  Eigen::MatrixXd wake_core_radii(const WakeStrip& w, const CoreRadii& cores) const;
+
+  std::filesystem::path dir_;
+  int every_;
+  std::string pvd_;
+  std::vector<PvdEntry> entries_;
+  int last_step_ = -1;
+};
+
+Eigen::MatrixXd VtkSeries::wake_core_radii(const WakeStrip& w, const CoreRadii& cores) const {
+  // Ring (r, k) spans rows r and r + 1: its core radius is that of its trailing sides' age r + 1/2.
+  Eigen::MatrixXd rc(1, w.num_rings());
+  for (int r = 0; r < w.rows(); ++r)
+    for (int k = 0; k + 1 < w.width; ++k) rc(0, w.ring(r, k)) = cores.wake_at(r + 0.5);
+  return rc;
+}
+
+void VtkSeries::write(int step, double time, const Snapshot& st) {
+  if (step == last_step_) return;
+  last_step_ = step;
+  std::filesystem::create_directories(dir_);
+  char tag[16];
+  std::snprintf(tag, sizeof tag, "%06d", step);
+  int part = 0;
+  for (size_t s = 0; s < st.surfaces->size(); ++s) {
+    const Lattice& L = *st.lattices[s];
+    const std::string base = (*st.surfaces)[s].name;
+    const Eigen::MatrixXd G = st.G[s].transpose();
+    const Eigen::MatrixXd dcp = st.panels->dcp.segment(st.offset[s], L.num_rings()).transpose();
+    const std::string sf = base + "_surface_" + tag + ".vtp";
+    write_file_atomic(dir_ / sf, vtp_polydata(L.nodes, L.rings, {{"dCp", dcp}, {"G", G}, {"normal", L.normals}}));
+    entries_.push_back({time, part++, sf});
+    const WakeStrip& w = *st.wakes[s];
+    if (w.num_rings() == 0) continue;
+    const std::string wf = base + "_wake_" + tag + ".vtp";
+    std::vector<CellField> fields{{"G", st.wake_gamma[s].transpose()}};
+    if (st.cores) fields.push_back({"rc", wake_core_radii(w, *st.cores)});
+    write_file_atomic(dir_ / wf, vtp_polydata(w.nodes, w.rings(), fields));
+    entries_.push_back({time, part++, wf});
+  }
+  write_file_atomic(dir_ / pvd_, pvd_collection(entries_));
+}
+
+/// spanwise.csv: per strip of every structured surface, averaged over the window. Forces are
+/// accumulated in the surface's own (body) axes, so rotating blades average consistently.
+class SpanwiseCsv final : public Output {
+ public:
+  explicit SpanwiseCsv(const RunContext& ctx) : ctx_(ctx), sum_(ctx.cfg.surfaces.size()) {}
+
+  void step(const StepRecord& r) override {
+    if (!r.in_window) return;
+    ++count_;
+    for (size_t s = 0; s < ctx_.cfg.surfaces.size(); ++s) {
+      if (!ctx_.cfg.surfaces[s].grid) continue;
+      const Points f = r.state.poses[s].R.transpose() * strip_forces(r.state, s);
+      if (sum_[s].cols() == 0) sum_[s] = Points::Zero(3, f.cols());
+      sum_[s] += f;
+    }
+  }
+  void finish(Simulation&, const RunReport&) override;
+
+ private:
+  /// Per-strip forces of structured surfaces (3 × spanwise strips).
+  static Points strip_forces(const Snapshot& st, size_t s) {
+    const StructuredGrid g = *(*st.surfaces)[s].grid;
+    Points f = Points::Zero(3, g.spanwise);
+    for (int j = 0; j < g.spanwise; ++j)
+      for (int i = 0; i < g.chordwise; ++i) f.col(j) += st.panels->force.col(st.offset[s] + g.panel(i, j));
+    return f;
+  }
+  void blade_rows(CsvTable& t, const Surface& surf, const Points& force, const RotorGroup& rotor) const;
+  void wing_rows(CsvTable& t, const Surface& surf, const Points& force) const;
+
+  const RunContext& ctx_;
+  std::vector<Points> sum_;
+  int count_ = 0;
+};
+
+void SpanwiseCsv::finish(Simulation&, const RunReport&) {
+  CsvTable t({"surface", "r_over_R", "cl", "dCT_dr"});
+  for (size_t s = 0; s < ctx_.cfg.surfaces.size(); ++s) {
+    const Surface& surf = ctx_.cfg.surfaces[s];
+    if (!surf.grid || sum_[s].cols() == 0) continue;
+    const Points force = sum_[s] / std::max(1, count_);
+    if (const RotorGroup* rotor = ctx_.cfg.rotor(surf.group)) blade_rows(t, surf, force, *rotor);
+    else wing_rows(t, surf, force);
+  }
+  write_file_atomic(ctx_.dir / "spanwise.csv", t.str());
+}
+
+void SpanwiseCsv::blade_rows(CsvTable& t, const Surface& surf, const Points& force, const RotorGroup& rotor) const {
+  // Blade in hub axes: radius along the blade's span axis (in the hub plane), so the chordwise
+  // offset of the strip's points from the pitch axis does not count; thrust along +z.
+  const StructuredGrid g = *surf.grid;
+  const Eigen::VectorXd areas = panel_geometry(surf.mesh.nodes, surf.mesh.panels).areas;
+  const double W = rotor.omega, R = rotor.radius, rho = ctx_.ref.density;
+  const Vec3 root = surf.mesh.nodes.col(g.node(0, 0)), tip = surf.mesh.nodes.col(g.node(0, g.spanwise));
+  const Vec3 span_axis = Vec3(tip.x() - root.x(), tip.y() - root.y(), 0.0).normalized();
+  auto radius = [&](int jj) {
+    const Vec3 a = surf.mesh.nodes.col(g.node(0, jj)), b = surf.mesh.nodes.col(g.node(g.chordwise, jj));
+    return (0.5 * (a + b)).dot(span_axis);
+  };
+  for (int j = 0; j < g.spanwise; ++j) {
+    const double r0 = radius(j), r1 = radius(j + 1), r = 0.5 * (r0 + r1), dr = std::abs(r1 - r0);
+    double area = 0;
+    for (int i = 0; i < g.chordwise; ++i) area += areas(g.panel(i, j));
+    const double chord = area / dr;
+    const double thrust = force(2, j);
+    const double cl = thrust / dr / (0.5 * rho * W * W * r * r * chord);
+    const double dct = thrust / (rho * kPi * W * W * std::pow(R, 4)) / (dr / R);
+    t.add_row(surf.name, {r / R, cl, dct});
+  }
+}
+
+void SpanwiseCsv::wing_rows(CsvTable& t, const Surface& surf, const Points& force) const {
+  // Spanwise station from the arc length along the leading edge, mapped to [−1, 1].
+  const StructuredGrid g = *surf.grid;
+  const Eigen::VectorXd areas = panel_geometry(surf.mesh.nodes, surf.mesh.panels).areas;
+  const Vec3 lift = lift_direction(ctx_.c.freestream);
+  std::vector<double> arc(static_cast<size_t>(g.spanwise + 1), 0.0);
+  for (int j = 1; j <= g.spanwise; ++j)
+    arc[static_cast<size_t>(j)] = arc[static_cast<size_t>(j - 1)] +
+                                  (surf.mesh.nodes.col(g.node(0, j)) - surf.mesh.nodes.col(g.node(0, j - 1))).norm();
+  const double total = arc.back();
+  for (int j = 0; j < g.spanwise; ++j) {
+    double a = 0;
+    for (int i = 0; i < g.chordwise; ++i) a += areas(g.panel(i, j));
+    const double eta = (arc[static_cast<size_t>(j)] + arc[static_cast<size_t>(j + 1)]) / total - 1.0;
+    t.add_row(surf.name, {eta, force.col(j).dot(lift) / (ctx_.ref.dynamic_pressure() * a), std::nan("")});
+  }
+}
+
+/// probes.csv: x,y,z,u,v,w at the final step, one row per probe.
+class ProbesCsv final : public Output {
+ public:
+  explicit ProbesCsv(const RunContext& ctx) : ctx_(ctx) {}
+  void finish(Simulation& sim, const RunReport&) override {
+    ScopedTimer t(sim.times(), "output");
+    const Points& x = ctx_.c.probes;
+    Points u;
+    sim.velocity_at(x, u);
+    std::string out = "x,y,z,u,v,w\n";
+    for (Eigen::Index i = 0; i < x.cols(); ++i) {
+      for (int k = 0; k < 3; ++k) out += csv_number(x(k, i)) + ",";
+      for (int k = 0; k < 3; ++k) out += csv_number(u(k, i)) + (k < 2 ? "," : "\n");
+    }
+    write_file_atomic(ctx_.dir / "probes.csv", out);
+  }
+
+ private:
+  const RunContext& ctx_;
+};
+
+/// summary.json: the case, its settings, timing, wake size and coefficients (final and averaged).
+class SummaryJson final : public Output {
+ public:
+  explicit SummaryJson(const RunContext& ctx) : ctx_(ctx) {}
+  void step(const StepRecord& r) override {
+    if (r.last) surfaces_ = surface_coefficients(r.state, ctx_.ref, ctx_.c.freestream);
+  }
+  void finish(Simulation& sim, const RunReport& report) override;
+
+ private:
+  nlohmann::json evaluator() const;
+  nlohmann::json coefficients(const RunReport& report) const;
+
+  const RunContext& ctx_;
+  std::vector<std::pair<std::string, AeroCoefficients>> surfaces_;
+};
+
+nlohmann::json coefficient_json(const AeroCoefficients& a) {
+  return {{"CFx", a.body.CF.x()}, {"CFy", a.body.CF.y()}, {"CFz", a.body.CF.z()},
+          {"CMx", a.body.CM.x()}, {"CMy", a.body.CM.y()}, {"CMz", a.body.CM.z()},
+          {"CL", a.CL},           {"CD", a.CD},           {"CY", a.CY}};
+}
+
+nlohmann::json group_json(const GroupCoefficients& g) {
+  nlohmann::json j = coefficient_json(g.c);
+  if (g.rotor) {
+    j["CT"] = g.CT;
+    j["CQ"] = g.CQ;
+  }
+  return j;
+}
+
+nlohmann::json SummaryJson::evaluator() const {
+  const CaseSpec& c = ctx_.c;
+  const bool unsteady = c.type == SimulationType::Unsteady;
+  nlohmann::json j = {{"name", std::string(to_string(c.evaluator))},
+                      {"core_model", std::string(to_string(c.kernel.model))},
+                      {"vatistas_n", c.kernel.vatistas_n},
+                      {"core_radius", c.core_radius},
+                      {"wake_core_radius", c.wake_core_radius.value_or(c.core_radius)}};
+  if (unsteady) {
+    j["core_growth"] = std::string(to_string(c.core_growth));
+    if (c.core_growth == CoreGrowth::Diffusion) {
+      j["kinematic_viscosity"] = *c.kinematic_viscosity;
+      j["core_growth_factor"] = c.core_growth_factor;
+      j["core_growth_rate"] = c.wake_core_growth_rate();
+    }
+  }
+  if (c.evaluator == EvaluatorKind::Direct) return j;
+  const ResolvedTree r = resolved_tree(c.evaluator, tree_options(c));
+  j.update({{"tolerance", c.fmm_tolerance}, {"order", r.order}, {"theta", r.theta}, {"leaf_size", r.leaf_size},
+            {"core_epsilon", r.core_epsilon}});
+  if (c.evaluator == EvaluatorKind::Auto) {
+    j["auto_break_even_interactions"] = auto_break_even_interactions(c.fmm_tolerance);
+    j["auto_work_ratio"] = kAutoWorkRatio;
+  }
+  if (c.fmm_wake_tolerance && unsteady) {
+    // The wake nodes' own evaluator (UnsteadyOptions::wake_tolerance).
+    TreecodeOptions w = tree_options(c);
+    w.tolerance = c.wake_tolerance();
+    const ResolvedTree rw = resolved_tree(c.evaluator, w);
+    j.update({{"wake_tolerance", w.tolerance}, {"wake_order", rw.order}, {"wake_theta", rw.theta}});
+    if (c.evaluator == EvaluatorKind::Auto)
+      j["wake_auto_break_even_interactions"] = auto_break_even_interactions(w.tolerance);
+  }
+  if (c.fmm_segment_split) j["segment_split"] = *c.fmm_segment_split;
+  return j;
+}
+
+nlohmann::json SummaryJson::coefficients(const RunReport& report) const {
+  nlohmann::json fin, av, j;
+  fin["total"] = coefficient_json(report.total);
+  for (const auto& g : report.groups) fin["groups"][g.name] = group_json(g);
+  for (const auto& [name, a] : surfaces_) fin["surfaces"][name] = coefficient_json(a);
+  av["total"] = coefficient_json(report.total_average);
+  for (const auto& g : report.groups_average) av["groups"][g.name] = group_json(g);
+  j["final"] = fin;
+  j["average"] = av;
+  const bool unsteady = ctx_.c.type == SimulationType::Unsteady;
+  j["average_window"] =
+      unsteady ? "last " + std::to_string(report.window_steps) + " steps" : "steady solution (single state)";
+  j["average_steps"] = report.window_steps;
+  return j;
+}
+
+void SummaryJson::finish(Simulation& sim, const RunReport& report) {
+  const CaseSpec& c = ctx_.c;
+  const bool unsteady = c.type == SimulationType::Unsteady;
+  nlohmann::json j = sim.summary(!ctx_.quiet);
+  j["fastwake_version"] = FASTWAKE_VERSION;
+  j["case"] = c.name;
+  j["case_file"] = c.file.string();
+  j["type"] = std::string(to_string(c.type));
+  j["status"] = "ok";
+  j["steps"] = unsteady ? ctx_.time.steps : 1;
+  j["threads"] = ctx_.threads;
+  j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx_.start).count();
+  nlohmann::json timing;
+  const PhaseTimes& times = sim.times();
+  for (const char* k : {"wake_velocity", "convect", "assemble", "solve", "loads", "output"})
+    timing[k] = times.seconds.count(k) ? times.seconds.at(k) : 0.0;
+  j["timing"] = timing;
+  j["bound_panels"] = report.bound_panels;
+  j["wake_nodes"] = report.wake_nodes;
+  j["evaluator"] = evaluator();
+  const nlohmann::json measured = sim.evaluator_summary();
+  for (auto it = measured.begin(); it != measured.end(); ++it) j["evaluator"][it.key()] = it.value();
+  const ReferenceValues& ref = ctx_.ref;
+  j["reference"] = {{"density", ref.density}, {"velocity", ref.velocity}, {"area", ref.area},
+                    {"length", ref.length},   {"point", {ref.point.x(), ref.point.y(), ref.point.z()}}};
+  j["coefficients"] = coefficients(report);
+  write_file_atomic(ctx_.dir / "summary.json", j.dump(2) + "\n");
+}
+
+}  // namespace
+
+std::vector<std::unique_ptr<Output>> make_outputs(const RunContext& ctx) {
+  std::vector<std::unique_ptr<Output>> out;
+  out.push_back(std::make_unique<LoadsCsv>(ctx));
+  if (ctx.c.vtk) out.push_back(std::make_unique<VtkSeries>(ctx));
+  if (ctx.c.probes.cols() > 0) out.push_back(std::make_unique<ProbesCsv>(ctx));
+  out.push_back(std::make_unique<SpanwiseCsv>(ctx));
+  out.push_back(std::make_unique<SummaryJson>(ctx));  // last: its presence means the run completed
+  return out;
+}
+
+}  // namespace fastwake

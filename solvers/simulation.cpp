@@ -1,0 +1,248 @@
+#include "solvers/simulation.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "solvers/faults.hpp"
+#include "solvers/steady.hpp"
+#include "solvers/unsteady.hpp"
+
+namespace fastwake {
+
+double Simulation::verify_error() const { return std::nan(""); }
+
+namespace {
+
+// summary.json's block of the GMRES settings and its preconditioner's set-up (each simulation
+// adds its own iteration counts).
+nlohmann::json gmres_json(const GmresOptions& g, const LinearSummary& L) {
+  nlohmann::json j = {{"tolerance", g.tolerance},
+                      {"restart", g.restart},
+                      {"max_iterations", g.max_iterations},
+                      {"matvec", std::string(to_string(g.matvec))},
+                      {"preconditioner", std::string(to_string(g.preconditioner))}};
+  if (g.preconditioner == GmresPreconditioner::NearField) {
+    j["near_radius"] = g.near_radius;
+    j["near_field_nonzeros"] = L.near_field_nonzeros;
+    j["near_field_setup_s"] = L.setup_seconds;
+  }
+  return j;
+}
+
+/// One vortex-lattice solution with a flat wake (solvers/steady.hpp).
+class SteadySimulation final : public Simulation {
+ public:
+  SteadySimulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref)
+      : c_(c), cfg_(cfg), ref_(ref) {
+    opt_.placement = c.lattice;
+    opt_.kernel = c.kernel;
+    opt_.core_radius = c.core_radius;
+    opt_.evaluator = c.evaluator;
+    opt_.tree = tree_options(c);
+    opt_.wake_length = resolve_wake_length(c, cfg.surfaces, ref);
+    opt_.linear = resolved_linear(c);
+  }
+  int last_step() const override { return 0; }
+  void advance(int) override {
+    sol_ = solve_steady(cfg_.surfaces, c_.freestream, opt_, ref_);
+    times_ = sol_->times;
+    if (!sol_->total.force.allFinite()) throw NumericalFault(0, "loads are not finite");
+  }
+  int step() const override { return 0; }
+  double time() const override { return 0.0; }
+  Snapshot snapshot() const override;
+  int wake_nodes() const override { return sol_ ? sol_->system.num_wake_nodes : 0; }
+  void velocity_at(const Points& x, Points& u) override {
+    Segments segs;
+    sol_->system.fill_segments(sol_->G, {opt_.core_radius, opt_.core_radius}, segs);
+    make_evaluator(opt_.evaluator, opt_.kernel, &opt_.tree)->induced_velocity(segs, x, u);
+    u.colwise() += c_.freestream;
+  }
+  PhaseTimes& times() override { return times_; }
+  nlohmann::json summary(bool warn) const override;
+  nlohmann::json evaluator_summary() const override { return nlohmann::json::object(); }
+
+ private:
+  const CaseSpec& c_;
+  const Configuration& cfg_;
+  ReferenceValues ref_;
+  SteadyOptions opt_;
+  std::optional<SteadySolution> sol_;
+  PhaseTimes times_;
+};
+
+Snapshot SteadySimulation::snapshot() const {
+  Snapshot st;
+  if (!sol_) return st;
+  const SteadySolution& sol = *sol_;
+  st.surfaces = &sol.surfaces;
+  st.panels = &sol.panel_loads;
+  for (size_t s = 0; s < sol.surfaces.size(); ++s) {
+    st.lattices.push_back(&sol.lattices[s]);
+    st.wakes.push_back(&sol.wakes[s]);
+    st.G.push_back(sol.bound_circulation(s));
+    st.wake_gamma.push_back(sol.G.segment(sol.system.wake_offset[s], sol.wakes[s].num_rings()));
+    st.offset.push_back(sol.system.bound_offset[s]);
+    st.poses.emplace_back();
+  }
+  return st;
+}
+
+nlohmann::json SteadySimulation::summary(bool warn) const {
+  const SteadySolution& sol = *sol_;
+  nlohmann::json j;
+  j["wake_segments"] = sol.system.num_wake_segments;
+  j["bound_segments"] = static_cast<int>(sol.system.segments.size()) - sol.system.num_wake_segments;
+  j["wake_length"] = opt_.wake_length;
+  nlohmann::json& s = j["solver"] = {{"lattice", std::string(to_string(c_.lattice))},
+                                     {"linear", std::string(to_string(c_.linear))}};
+  const bool lu = c_.linear == LinearSolverKind::Lu;
+  if (lu) s["rcond"] = sol.rcond;
+  if (!sol.closed.empty()) {
+    if (lu) s["pinned_rings"] = static_cast<int>(sol.closed.size());
+    nlohmann::json tr = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < sol.transpiration.size(); ++k) tr.push_back(sol.transpiration(k));
+    s["closed_transpiration"] = tr;
+  }
+  if (!lu) {
+    const GmresOptions& g = opt_.linear.gmres;
+    const LinearSummary& L = sol.linear;
+    nlohmann::json& gj = s["gmres"] = gmres_json(g, L);
+    gj["iterations"] = L.last_iterations;
+    gj["residual"] = L.last_residual;
+    gj["converged"] = L.converged;
+    if (!L.converged && warn)
+      std::fprintf(stderr,
+                   "fastwake: warning: GMRES stopped after %d products at relative residual %.3e, above its tolerance "
+                   "%.1e\n",
+                   L.last_iterations, L.last_residual, g.tolerance);
+  }
+  return j;
+}
+
+/// The time march with a free wake (solvers/unsteady.hpp).
+class UnsteadySimulation final : public Simulation {
+ public:
+  UnsteadySimulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref, const TimeSettings& ts)
+      : c_(c), ts_(ts), solver_(cfg.surfaces, chains(cfg), c.freestream, options(c, ts), ref) {}
+  int last_step() const override { return ts_.steps; }
+  void advance(int n) override {
+    if (n == 0) solver_.initialize();
+    else solver_.advance();
+  }
+  int step() const override { return solver_.step(); }
+  double time() const override { return solver_.time(); }
+  Snapshot snapshot() const override;
+  double verify_error() const override { return solver_.last_verify_error(); }
+  int wake_nodes() const override { return solver_.wake_nodes(); }
+  void velocity_at(const Points& x, Points& u) override { solver_.velocity_at(x, u); }
+  PhaseTimes& times() override { return solver_.times(); }
+  nlohmann::json summary(bool warn) const override;
+  nlohmann::json evaluator_summary() const override;
+
+ private:
+  static std::vector<FrameChain> chains(const Configuration& cfg) {
+    std::vector<FrameChain> out;
+    for (const auto& f : cfg.frames) out.push_back(FrameChain{f});
+    return out;
+  }
+  static UnsteadyOptions options(const CaseSpec& c, const TimeSettings& ts) {
+    UnsteadyOptions o;
+    o.placement = c.lattice;
+    o.kernel = c.kernel;
+    o.rc_bound = c.core_radius;
+    o.rc_wake = c.wake_core_radius.value_or(c.core_radius);
+    o.core_growth = c.wake_core_growth_rate();
+    o.evaluator = c.evaluator;
+    o.tree = tree_options(c);
+    o.wake_tolerance = c.fmm_wake_tolerance.value_or(0.0);
+    o.verify_every = c.fmm_verify_every;
+    o.convection = c.convection;
+    o.dt = ts.dt;
+    o.root_vortex = c.root_vortex;
+    o.wake_start_step = c.wake_start_step;
+    o.max_wake_rows = c.wake_max_rows;
+    o.linear = resolved_linear(c);
+    return o;
+  }
+
+  const CaseSpec& c_;
+  TimeSettings ts_;
+  UnsteadySolver solver_;
+};
+
+Snapshot UnsteadySimulation::snapshot() const {
+  Snapshot st;
+  st.surfaces = &solver_.surfaces();
+  st.panels = &solver_.panel_loads();
+  for (size_t s = 0; s < solver_.num_surfaces(); ++s) {
+    st.lattices.push_back(&solver_.lattice(s));
+    st.wakes.push_back(&solver_.wake(s));
+    st.G.push_back(solver_.bound_circulation(s));
+    st.wake_gamma.push_back(solver_.wake(s).gamma);
+    st.offset.push_back(solver_.bound_offset(s));
+    st.poses.push_back(solver_.pose(s));
+  }
+  if (solver_.cores().growth > 0) st.cores = &solver_.cores();
+  return st;
+}
+
+nlohmann::json UnsteadySimulation::summary(bool warn) const {
+  nlohmann::json j;
+  j["wake_segments"] = solver_.wake_segments();
+  nlohmann::json& s = j["solver"] = {{"lattice", std::string(to_string(c_.lattice))},
+                                     {"linear", std::string(to_string(c_.linear))},
+                                     {"convection", std::string(to_string(c_.convection))},
+                                     {"factorizations", solver_.factorizations()},
+                                     {"rigid", solver_.rigid()}};
+  if (c_.linear == LinearSolverKind::Gmres) {
+    const GmresOptions& g = solver_.options().linear.gmres;
+    const LinearSummary& L = solver_.linear_summary();
+    nlohmann::json& gj = s["gmres"] = gmres_json(g, L);
+    gj["solves"] = L.solves;
+    gj["iterations"] = L.last_iterations;
+    gj["total_iterations"] = L.total_iterations;
+    gj["max_iterations_used"] = L.max_iterations_used;
+    gj["residual"] = L.last_residual;
+    gj["max_residual"] = L.max_residual;
+    gj["converged"] = L.converged;
+    if (!L.converged && warn)
+      std::fprintf(stderr, "fastwake: warning: GMRES missed its tolerance %.1e in some steps (largest residual %.3e)\n",
+                   g.tolerance, L.max_residual);
+  }
+  j["dt"] = ts_.dt;
+  j["wake"] = {{"root_vortex", c_.root_vortex}, {"start_step", c_.wake_start_step}, {"max_rows", c_.wake_max_rows}};
+  if (ts_.steps_per_rev > 0) j["steps_per_revolution"] = ts_.steps_per_rev;
+  return j;
+}
+
+nlohmann::json UnsteadySimulation::evaluator_summary() const {
+  nlohmann::json j = nlohmann::json::object();
+  if (c_.evaluator != EvaluatorKind::Direct && c_.fmm_verify_every > 0)
+    j = {{"verify_every", c_.fmm_verify_every},
+         {"verify_count", solver_.verifications()},
+         {"verify_max_rel_l2", solver_.max_verify_error()}};
+  if (const AutoChoices* a = solver_.evaluator().auto_choices()) {
+    // Every call of both evaluators when the wake nodes have their own (solver.fmm.wake_tolerance).
+    AutoChoices sum = *a;
+    const AutoChoices* w = solver_.wake_evaluator().auto_choices();
+    if (w && w != a) sum += *w;
+    j["auto_direct_evaluations"] = sum.direct;
+    j["auto_fmm_evaluations"] = sum.fmm;
+    j["auto_fmm_fallbacks"] = sum.fallbacks;
+  }
+  return j;
+}
+
+}  // namespace
+
+std::unique_ptr<Simulation> make_simulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref,
+                                            const TimeSettings& time) {
+  if (c.type == SimulationType::Steady) return std::make_unique<SteadySimulation>(c, cfg, ref);
+  return std::make_unique<UnsteadySimulation>(c, cfg, ref, time);
+}
+
+}  // namespace fastwake
