@@ -13,3 +13,6 @@ target_link_libraries(operator_benchmark PRIVATE fastwake_fmm benchmark::benchma
 
 add_executable(closed_body closed_body.cpp)
 target_link_libraries(closed_body PRIVATE fastwake_solvers nlohmann_json::nlohmann_json fastwake_warnings)
+
+add_executable(plan_reuse plan_reuse.cpp)
+target_link_libraries(plan_reuse PRIVATE fastwake_solvers benchmark::benchmark fastwake_warnings)

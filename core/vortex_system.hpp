@@ -55,6 +55,8 @@ struct VortexSystem {
   /// SoA segments with net circulations G[plus] − G[minus] (G: one entry per global ring) and the
   /// core radii of `cores`.
   void fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const;
+  /// The net circulations G[plus] − G[minus] alone, one per segment (fill_segments()'s Γ).
+  void segment_circulations(const Eigen::VectorXd& G, std::vector<double>& out) const;
 };
 
 /// wakes[s] belongs to lattices[s]; a wake of width 0 means the surface sheds none.

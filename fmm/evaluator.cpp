@@ -1,6 +1,7 @@
 #include "fmm/evaluator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 #include <vector>
 
@@ -23,33 +24,39 @@ constexpr size_t kSourceChunk = 8192;
 
 }  // namespace
 
-// Blocks of kBlock targets against the segments through the shared P2P block kernel (fmm/p2p.hpp),
-// chunk after chunk of sources: every target sums its sources one by one in source order (the
-// partial sums wait in memory between chunks, exactly), so the result is bit for bit that of one
-// pass and does not depend on the thread count; it matches the scalar loop over SegmentKernel to a
-// few ulp per pair.
-void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets, Points& out) {
-  out.resize(3, targets.cols());
-  if (targets.cols() == 0) return;
+namespace {
+
+// Targets padded to whole blocks of kBlock (the last target repeated): [x | y | z], lanes each.
+std::vector<double> padded_targets(const Points& targets, size_t lanes) {
   const Eigen::Index m = targets.cols();
-  const Eigen::Index blocks = (m + kBlock - 1) / kBlock;
-  const size_t lanes = static_cast<size_t>(blocks) * kBlock;
-  // Targets padded with the last one, and the running sums: [x | y | z] and [u | v | w], lanes each.
-  std::vector<double> t(3 * lanes), acc(3 * lanes, 0.0);
+  std::vector<double> t(3 * lanes);
   for (size_t i = 0; i < lanes; ++i) {
     const Eigen::Index j = std::min<Eigen::Index>(static_cast<Eigen::Index>(i), m - 1);
     for (int d = 0; d < 3; ++d) t[d * lanes + i] = targets(d, j);
   }
+  return t;
+}
+
+// Blocks of kBlock targets against the segments through the shared P2P block kernel (fmm/p2p.hpp),
+// chunk after chunk of sources: every target sums its sources one by one in source order (the
+// partial sums wait in memory between chunks, exactly), so the result is bit for bit that of one
+// pass and does not depend on the thread count; it matches the scalar loop over SegmentKernel to a
+// few ulp per pair. `t`: the padded targets of padded_targets(); `sources`: prepared for s.
+void direct_sum(const SegmentKernel& kernel, const Segments& s, const P2pSources& sources, const std::vector<double>& t,
+                Eigen::Index m, Points& out) {
+  out.resize(3, m);
+  if (m == 0) return;
+  const size_t lanes = t.size() / 3;
+  const Eigen::Index blocks = static_cast<Eigen::Index>(lanes / kBlock);
+  std::vector<double> acc(3 * lanes, 0.0);  // the running sums: [u | v | w], lanes each
   const size_t n = s.size();
-  P2pSources sources;  // the kernel's per-segment quantities, made once per call
-  sources.prepare(kernel_, s);
 #pragma omp parallel
   for (size_t c0 = 0; c0 < n; c0 += kSourceChunk) {
     const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk), &sources);
 #pragma omp for schedule(dynamic, 4)
     for (Eigen::Index blk = 0; blk < blocks; ++blk) {
       const size_t i = static_cast<size_t>(blk) * kBlock;
-      p2p_block_wide(kernel_, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],
+      p2p_block_wide(kernel, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],
                      &acc[2 * lanes + i]);
     }
   }
@@ -57,13 +64,94 @@ void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets,
     for (int d = 0; d < 3; ++d) out(d, j) = acc[static_cast<size_t>(d) * lanes + static_cast<size_t>(j)];
 }
 
+size_t lanes_of(Eigen::Index m) { return static_cast<size_t>((m + kBlock - 1) / kBlock) * kBlock; }
+
+class DirectPlan final : public EvaluationPlan {
+ public:
+  DirectPlan(const SegmentKernel& kernel, const Segments& s, const Points& targets)
+      : kernel_(kernel), segments_(s), m_(targets.cols()), t_(padded_targets(targets, lanes_of(targets.cols()))) {}
+  void apply(const double* gamma, Points& out) override {
+    std::copy(gamma, gamma + segments_.size(), segments_.gamma.begin());
+    sources_.prepare(kernel_, segments_);
+    direct_sum(kernel_, segments_, sources_, t_, m_, out);
+  }
+
+ private:
+  SegmentKernel kernel_;
+  Segments segments_;
+  Eigen::Index m_;
+  std::vector<double> t_;
+  P2pSources sources_;
+};
+
+/// The default plan: the geometry kept, a fresh evaluation per apply().
+class GenericPlan final : public EvaluationPlan {
+ public:
+  GenericPlan(VelocityEvaluator& evaluator, const Segments& s, const Points& targets)
+      : evaluator_(evaluator), segments_(s), targets_(targets) {}
+  void apply(const double* gamma, Points& out) override {
+    std::copy(gamma, gamma + segments_.size(), segments_.gamma.begin());
+    evaluator_.induced_velocity(segments_, targets_, out);
+  }
+
+ private:
+  VelocityEvaluator& evaluator_;
+  Segments segments_;
+  Points targets_;
+};
+
+}  // namespace
+
+std::unique_ptr<EvaluationPlan> VelocityEvaluator::plan(const Segments& segments, const Points& targets) {
+  return std::make_unique<GenericPlan>(*this, segments, targets);
+}
+
+void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets, Points& out) {
+  if (targets.cols() == 0) {
+    out.resize(3, 0);
+    return;
+  }
+  P2pSources sources;  // the kernel's per-segment quantities, made once per call
+  sources.prepare(kernel_, s);
+  direct_sum(kernel_, s, sources, padded_targets(targets, lanes_of(targets.cols())), targets.cols(), out);
+}
+
+std::unique_ptr<EvaluationPlan> DirectEvaluator::plan(const Segments& segments, const Points& targets) {
+  return std::make_unique<DirectPlan>(kernel_, segments, targets);
+}
+
+namespace {
+
+using EvaluatorFactory = std::unique_ptr<VelocityEvaluator> (*)(const SegmentKernel&, const TreecodeOptions&);
+
+// The registry: one row per EvaluatorKind (adding an evaluator: its class, one enumerator and name
+// in core/options.hpp, one row here).
+constexpr std::array<std::pair<EvaluatorKind, EvaluatorFactory>, 4> kEvaluators{{
+    {EvaluatorKind::Direct,
+     [](const SegmentKernel& k, const TreecodeOptions&) -> std::unique_ptr<VelocityEvaluator> {
+       return std::make_unique<DirectEvaluator>(k);
+     }},
+    {EvaluatorKind::Treecode,
+     [](const SegmentKernel& k, const TreecodeOptions& o) -> std::unique_ptr<VelocityEvaluator> {
+       return std::make_unique<TreecodeEvaluator>(k, o);
+     }},
+    {EvaluatorKind::Fmm,
+     [](const SegmentKernel& k, const TreecodeOptions& o) -> std::unique_ptr<VelocityEvaluator> {
+       return std::make_unique<FmmEvaluator>(k, o);
+     }},
+    {EvaluatorKind::Auto,
+     [](const SegmentKernel& k, const TreecodeOptions& o) -> std::unique_ptr<VelocityEvaluator> {
+       return std::make_unique<AutoEvaluator>(k, o);
+     }},
+}};
+
+}  // namespace
+
 std::unique_ptr<VelocityEvaluator> make_evaluator(EvaluatorKind kind, const SegmentKernel& kernel,
                                                   const TreecodeOptions* tree) {
-  if (kind == EvaluatorKind::Auto) return std::make_unique<AutoEvaluator>(kernel, tree ? *tree : TreecodeOptions{});
-  if (kind == EvaluatorKind::Direct) return std::make_unique<DirectEvaluator>(kernel);
-  if (kind == EvaluatorKind::Treecode)
-    return std::make_unique<TreecodeEvaluator>(kernel, tree ? *tree : TreecodeOptions{});
-  return std::make_unique<FmmEvaluator>(kernel, tree ? *tree : TreecodeOptions{});
+  for (const auto& [k, make] : kEvaluators)
+    if (k == kind) return make(kernel, tree ? *tree : TreecodeOptions{});
+  throw std::invalid_argument("make_evaluator: no evaluator registered for this kind");
 }
 
 }  // namespace fastwake

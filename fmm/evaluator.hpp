@@ -27,6 +27,20 @@ struct AutoChoices {
   }
 };
 
+/// What an evaluator prepares from geometry alone, to be applied to many sets of circulations:
+/// for the fast evaluators the source and target trees, the interaction lists and the near-field
+/// ranges. Made by VelocityEvaluator::plan() from segments (end points and core radii; their Γ is
+/// not used) and targets, it stays valid while neither moves, and while the evaluator that made
+/// it lives. apply() gives bit for bit what induced_velocity() gives for the same segments with
+/// those circulations.
+class EvaluationPlan {
+ public:
+  virtual ~EvaluationPlan() = default;
+  /// Writes to out (3×M) the velocity at the plan's targets induced by its segments with
+  /// circulations gamma[i] (one per segment, in the order given to plan()).
+  virtual void apply(const double* gamma, Points& out) = 0;
+};
+
 class VelocityEvaluator {
  public:
   virtual ~VelocityEvaluator() = default;
@@ -35,6 +49,9 @@ class VelocityEvaluator {
   virtual const AutoChoices* auto_choices() const { return nullptr; }
   /// Writes to out (resized to 3×M) the velocity at each target column induced by all segments.
   virtual void induced_velocity(const Segments& segments, const Points& targets, Points& out) = 0;
+  /// The plan of this geometry. The default keeps a copy of it and evaluates afresh at each
+  /// apply() (no reuse); direct summation, the FMM and "auto" plan for real.
+  virtual std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets);
 };
 
 /// Exact summation with the shared P2P kernel (fmm/p2p.hpp, the law of SegmentKernel): OpenMP over
@@ -46,6 +63,8 @@ class DirectEvaluator final : public VelocityEvaluator {
   explicit DirectEvaluator(SegmentKernel kernel = {}) : kernel_(kernel) {}
   std::string_view name() const override { return "direct"; }
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
+  /// Keeps the segments and the padded targets; apply() sums with the new circulations.
+  std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets) override;
   const SegmentKernel& kernel() const { return kernel_; }
 
  private:
@@ -67,8 +86,9 @@ inline double auto_break_even_interactions(double tolerance) {
   return 1.2e8 * std::pow(tolerance / 1e-6, tolerance >= 1e-6 ? -0.55 : -0.3);
 }
 
-/// The evaluator of `kind` with the shared kernel; `tree` holds the fast evaluators' accuracy
-/// options (nullptr: defaults, relative tolerance 1e-6).
+/// The evaluator of `kind` with the shared kernel, from the registry of evaluators (one row per
+/// EvaluatorKind in fmm/evaluator.cpp); `tree` holds the fast evaluators' accuracy options
+/// (nullptr: defaults, relative tolerance 1e-6).
 std::unique_ptr<VelocityEvaluator> make_evaluator(EvaluatorKind kind, const SegmentKernel& kernel,
                                                   const TreecodeOptions* tree = nullptr);
 

@@ -133,58 +133,119 @@ void for_target_blocks(const Octree& T, const OctreeCell& c, double* su, double*
 
 }  // namespace
 
-void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
+void FmmPlan::build(const Segments& segments, const Points& targets) {
+  const FmmParameters& prm = eval_.parameters();
+  const SegmentExpansion& expansion = eval_.expansion();
   stats_ = {};
-  out.setZero(3, targets.cols());
+  num_targets_ = targets.cols();
+  direct_ = false;
+  direct_plan_.reset();
   if (targets.cols() == 0 || segments.size() == 0) return;
   // Few targets (the control points or load points of a small lattice against a long wake): the
   // moments alone cost about 0.75·term_count(p) P2P interactions per segment (P2M: ⌈(p + 1)/2⌉
   // Gauss points × term_count(p) terms × 6 flops against ≈ 55 flops per interaction), plus the
   // trees, so summing directly is cheaper and exact.
-  if (targets.cols() < 100 + 3 * term_count(params_.order) / 4) {
-    const auto t0 = Clock::now();
-    DirectEvaluator(kernel_).induced_velocity(segments, targets, out);
-    stats_.near_s = seconds_since(t0);
+  if (targets.cols() < 100 + 3 * term_count(prm.order) / 4) {
+    direct_ = true;
+    direct_plan_ = DirectEvaluator(eval_.kernel()).plan(segments, targets);
     stats_.near_pairs = static_cast<long>(segments.size()) * static_cast<long>(targets.cols());
     stats_.work = static_cast<double>(stats_.near_pairs);
     stats_.summed_directly = true;
     return;
   }
 
-  // Trees and lists.
+  // Trees and lists. The source tree is built over the segments with Γ replaced by their index,
+  // so that every tree-order segment (a piece of a cut one too) knows where its Γ comes from.
   auto t0 = Clock::now();
-  const Octree S = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces);
-  const Octree T(targets, params_.target_leaf_size);
-  P2pSources sources;  // the P2P kernel's quantities of the source tree's segments
-  sources.prepare(kernel_, S.segments());
+  Segments indexed = segments;
+  for (size_t i = 0; i < indexed.size(); ++i) indexed.gamma[i] = static_cast<double>(i);
+  sources_tree_ = source_tree(indexed, prm.leaf_size, prm.segment_split, &stats_.split_pieces);
+  const std::vector<double>& index = sources_tree_.segments().gamma;
+  source_of_.resize(index.size());
+  for (size_t k = 0; k < index.size(); ++k) source_of_[k] = static_cast<int>(index[k]);
+  targets_tree_ = Octree(targets, prm.target_leaf_size);
+  const Octree& S = sources_tree_;
+  const Octree& T = targets_tree_;
   stats_.build_s = seconds_since(t0);
   stats_.source_cells = static_cast<long>(S.cells().size());
   stats_.target_cells = static_cast<long>(T.cells().size());
   stats_.levels = std::max(S.levels(), T.levels());
   t0 = Clock::now();
-  build_interaction_lists(T, S, params_, kernel_, lists_);
+  build_interaction_lists(T, S, prm, eval_.kernel(), lists_);
   stats_.lists_s = seconds_since(t0);
   const auto& scells = S.cells();
   const auto& tcells = T.cells();
   const int ns = static_cast<int>(scells.size()), nt = static_cast<int>(tcells.size());
 
-  // Source moments: only cells of at least min_far_size segments are ever far (slot ≥ 0). P2M puts
-  // into each such cell the segments of its children without moments (all its own for a leaf);
-  // M2M then adds the children's moments level by level from the deepest; then the curl form.
-  const auto ms = static_cast<size_t>(expansion_.moment_size()), cs = static_cast<size_t>(expansion_.curl_size());
+  // Source moments: only cells of at least min_far_size segments are ever far (slot ≥ 0).
   source_slot_.assign(static_cast<size_t>(ns), -1);
   int slots = 0;
   for (int c = 0; c < ns; ++c)
-    if (scells[static_cast<size_t>(c)].size() >= std::max(1, params_.min_far_size)) source_slot_[static_cast<size_t>(c)] = slots++;
-  moments_.resize(static_cast<size_t>(slots) * ms);  // each cell zeroes its own in the P2M pass, in parallel
-  curl_.resize(static_cast<size_t>(slots) * cs);
+    if (scells[static_cast<size_t>(c)].size() >= std::max(1, prm.min_far_size)) source_slot_[static_cast<size_t>(c)] = slots++;
+  moments_.resize(static_cast<size_t>(slots) * static_cast<size_t>(expansion.moment_size()));
+  curl_.resize(static_cast<size_t>(slots) * static_cast<size_t>(expansion.curl_size()));
+
+  // Local expansions: a target cell has one when it or an ancestor receives an M2L.
+  local_slot_.assign(static_cast<size_t>(nt), -1);
+  int locals = 0;
+  for (int t = 0; t < nt; ++t) {
+    const OctreeCell& c = tcells[static_cast<size_t>(t)];
+    const bool own = lists_.m2l_begin[static_cast<size_t>(t) + 1] > lists_.m2l_begin[static_cast<size_t>(t)];
+    if (own || (c.parent >= 0 && local_slot_[static_cast<size_t>(c.parent)] >= 0)) local_slot_[static_cast<size_t>(t)] = locals++;
+  }
+  local_.resize(static_cast<size_t>(locals) * static_cast<size_t>(expansion.local_size()));
+  // M2M: cells with moments whose parent has moments; L2L: the same for local expansions.
+  stats_.shifts = shift_count(scells, source_slot_) + shift_count(tcells, local_slot_);
+  leaves_.clear();
+  for (int t = 0; t < nt; ++t)
+    if (tcells[static_cast<size_t>(t)].is_leaf()) leaves_.push_back(t);
+}
+
+void FmmPlan::apply(const double* gamma, Points& out) {
+  out.setZero(3, num_targets_);
+  if (direct_) {
+    const auto t0 = Clock::now();
+    direct_plan_->apply(gamma, out);
+    stats_.near_s = seconds_since(t0);
+    return;
+  }
+  if (sources_tree_.empty() || num_targets_ == 0) return;
+  // The circulations into tree order, then the kernel's quantities of the tree's segments.
+  auto t0 = Clock::now();
+  std::vector<double>& g = sources_tree_.circulations();
+  for (size_t k = 0; k < g.size(); ++k) g[k] = gamma[source_of_[k]];
+  prepared_.prepare(eval_.kernel(), sources_tree_.segments());
+  const double prepare_s = seconds_since(t0);
+  upward_pass();
+  downward_pass();
+  near_field();
+  stats_.near_s += prepare_s;
+  stats_.work = fmm_work(stats_, eval_.parameters().order, static_cast<long>(sources_tree_.segments().size()));
+  const auto& order = targets_tree_.order();
+  for (size_t i = 0; i < order.size(); ++i) {
+    const auto j = static_cast<Eigen::Index>(order[i]);
+    out(0, j) = su_[i];
+    out(1, j) = sv_[i];
+    out(2, j) = sw_[i];
+  }
+}
+
+void FmmPlan::upward_pass() {
+  const Octree& S = sources_tree_;
+  const SegmentExpansion& expansion = eval_.expansion();
+  const auto& scells = S.cells();
+  const int ns = static_cast<int>(scells.size());
+  const auto ms = static_cast<size_t>(expansion.moment_size()), cs = static_cast<size_t>(expansion.curl_size());
+  // P2M puts into each cell with moments the segments of its children without moments (all its own
+  // for a leaf); M2M then adds the children's moments level by level from the deepest; then the
+  // curl form. Each cell zeroes its own moments, in parallel.
   auto range = [&S](const OctreeCell& c) {
     return SegmentRange::of(S.segments(), static_cast<size_t>(c.begin), static_cast<size_t>(c.end));
   };
-  t0 = Clock::now();
+  auto t0 = Clock::now();
 #pragma omp parallel
   {
-    std::vector<double> scratch(static_cast<size_t>(expansion_.moment_scratch_size()));
+    std::vector<double> scratch(static_cast<size_t>(expansion.moment_scratch_size()));
 #pragma omp for schedule(dynamic, 4)
     for (int c = 0; c < ns; ++c) {
       const int slot = source_slot_[static_cast<size_t>(c)];
@@ -193,13 +254,13 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
       double* M = moments_.data() + static_cast<size_t>(slot) * ms;
       std::fill(M, M + ms, 0.0);
       if (cell.is_leaf()) {
-        expansion_.p2m(range(cell), cell.centre, M, scratch.data());
+        expansion.p2m(range(cell), cell.centre, M, scratch.data());
         continue;
       }
       for (int k = 0; k < cell.child_count; ++k) {
         const OctreeCell& child = scells[static_cast<size_t>(cell.first_child + k)];
         if (source_slot_[static_cast<size_t>(cell.first_child + k)] < 0)
-          expansion_.p2m(range(child), cell.centre, M, scratch.data());
+          expansion.p2m(range(child), cell.centre, M, scratch.data());
       }
     }
   }
@@ -209,7 +270,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     const int begin = S.level_begin(l), end = S.level_begin(l + 1);
 #pragma omp parallel
     {
-      std::vector<double> scratch(static_cast<size_t>(expansion_.moment_scratch_size()));
+      std::vector<double> scratch(static_cast<size_t>(expansion.moment_scratch_size()));
 #pragma omp for schedule(dynamic, 4)
       for (int c = begin; c < end; ++c) {
         const int slot = source_slot_[static_cast<size_t>(c)];
@@ -220,36 +281,32 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
           const int ch = cell.first_child + k;
           const int cslot = source_slot_[static_cast<size_t>(ch)];
           if (cslot >= 0)
-            expansion_.m2m(moments_.data() + static_cast<size_t>(cslot) * ms, scells[static_cast<size_t>(ch)].centre,
+            expansion.m2m(moments_.data() + static_cast<size_t>(cslot) * ms, scells[static_cast<size_t>(ch)].centre,
                            cell.centre, M, scratch.data());
         }
-        expansion_.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs, scratch.data());
+        expansion.curl_form(M, curl_.data() + static_cast<size_t>(slot) * cs, scratch.data());
       }
     }
   }
   stats_.m2m_s = seconds_since(t0);
+}
+
+void FmmPlan::downward_pass() {
+  const Octree& S = sources_tree_;
+  const Octree& T = targets_tree_;
+  const SegmentExpansion& expansion = eval_.expansion();
+  const auto& scells = S.cells();
+  const auto& tcells = T.cells();
+  const int nt = static_cast<int>(tcells.size());
+  const auto cs = static_cast<size_t>(expansion.curl_size()), ls = static_cast<size_t>(expansion.local_size());
   auto curl_of = [&](int c) { return curl_.data() + static_cast<size_t>(source_slot_[static_cast<size_t>(c)]) * cs; };
-
-  // Local expansions: a target cell has one when it or an ancestor receives an M2L.
-  const auto ls = static_cast<size_t>(expansion_.local_size());
-  local_slot_.assign(static_cast<size_t>(nt), -1);
-  int locals = 0;
-  for (int t = 0; t < nt; ++t) {
-    const OctreeCell& c = tcells[static_cast<size_t>(t)];
-    const bool own = lists_.m2l_begin[static_cast<size_t>(t) + 1] > lists_.m2l_begin[static_cast<size_t>(t)];
-    if (own || (c.parent >= 0 && local_slot_[static_cast<size_t>(c.parent)] >= 0)) local_slot_[static_cast<size_t>(t)] = locals++;
-  }
-  local_.resize(static_cast<size_t>(locals) * ls);  // each cell zeroes its own in the M2L pass, in parallel
-  // M2M: cells with moments whose parent has moments; L2L: the same for local expansions.
-  stats_.shifts = shift_count(scells, source_slot_) + shift_count(tcells, local_slot_);
   auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
-
   // M2L, up to kTargetBlock sources at a time.
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   long m2l_count = 0;
 #pragma omp parallel reduction(+ : m2l_count)
   {
-    std::vector<double> scratch(static_cast<size_t>(expansion_.local_scratch_size()));
+    std::vector<double> scratch(static_cast<size_t>(expansion.local_scratch_size()));
     const double* Q[kTargetBlock];
     Vec3 centres[kTargetBlock];
 #pragma omp for schedule(dynamic, 2)
@@ -263,7 +320,7 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
           Q[i] = curl_of(s);
           centres[i] = scells[static_cast<size_t>(s)].centre;
         }
-        expansion_.m2l(count, Q, centres, tcells[static_cast<size_t>(t)].centre, local_of(t), scratch.data());
+        expansion.m2l(count, Q, centres, tcells[static_cast<size_t>(t)].centre, local_of(t), scratch.data());
       }
       m2l_count += e - b;
     }
@@ -277,12 +334,12 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
     const int begin = T.level_begin(l), end = T.level_begin(l + 1);
 #pragma omp parallel
     {
-      std::vector<double> scratch(static_cast<size_t>(expansion_.local_scratch_size()));
+      std::vector<double> scratch(static_cast<size_t>(expansion.local_scratch_size()));
 #pragma omp for schedule(static)
       for (int t = begin; t < end; ++t) {
         const OctreeCell& c = tcells[static_cast<size_t>(t)];
         if (local_slot_[static_cast<size_t>(t)] < 0 || local_slot_[static_cast<size_t>(c.parent)] < 0) continue;
-        expansion_.l2l(local_of(c.parent), tcells[static_cast<size_t>(c.parent)].centre, c.centre, local_of(t),
+        expansion.l2l(local_of(c.parent), tcells[static_cast<size_t>(c.parent)].centre, c.centre, local_of(t),
                        scratch.data());
       }
     }
@@ -290,11 +347,8 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   stats_.l2l_s = seconds_since(t0);
 
   // Target leaves: L2P, then the M2P and near lists of the leaf and of its ancestors.
-  std::vector<int> leaves;
-  for (int t = 0; t < nt; ++t)
-    if (tcells[static_cast<size_t>(t)].is_leaf()) leaves.push_back(t);
-  const long nleaves = static_cast<long>(leaves.size());
-  const auto m = static_cast<size_t>(targets.cols());
+  const long nleaves = static_cast<long>(leaves_.size());
+  const auto m = static_cast<size_t>(num_targets_);
   su_.assign(m, 0.0);
   sv_.assign(m, 0.0);
   sw_.assign(m, 0.0);
@@ -303,37 +357,50 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   t0 = Clock::now();
 #pragma omp parallel
   {
-    std::vector<double> scratch(static_cast<size_t>(expansion_.local_scratch_size()));
+    std::vector<double> scratch(static_cast<size_t>(expansion.local_scratch_size()));
 #pragma omp for schedule(dynamic, 4)
     for (long li = 0; li < nleaves; ++li) {
-      const int t = leaves[static_cast<size_t>(li)];
+      const int t = leaves_[static_cast<size_t>(li)];
       if (local_slot_[static_cast<size_t>(t)] < 0) continue;
       const OctreeCell& c = tcells[static_cast<size_t>(t)];
       const double* U = local_of(t);
       for_target_blocks(T, c, su, sv, sw, [&](const double* tx, const double* ty, const double* tz, double* u, double* v,
                                               double* w) {
-        expansion_.l2p(U, c.centre, tx, ty, tz, scratch.data(), u, v, w);
+        expansion.l2p(U, c.centre, tx, ty, tz, scratch.data(), u, v, w);
       });
     }
   }
   stats_.l2p_s = seconds_since(t0);
 
+}
+
+void FmmPlan::near_field() {
+  const Octree& S = sources_tree_;
+  const Octree& T = targets_tree_;
+  const SegmentExpansion& expansion = eval_.expansion();
+  const FmmParameters& prm = eval_.parameters();
+  const SegmentKernel& kernel = eval_.kernel();
+  const auto& scells = S.cells();
+  const auto& tcells = T.cells();
+  const long nleaves = static_cast<long>(leaves_.size());
+  double *su = su_.data(), *sv = sv_.data(), *sw = sw_.data();
+  const P2pSources& sources = prepared_;
   // Near lists of the leaf and its ancestors (P2P), then the leaf's treecode walks, per target block.
-  t0 = Clock::now();
-  const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size};
-  const double far_bound = VelocityVisitor::far_bound_for(params_.theta, expansion_.order());
+  const auto t0 = Clock::now();
+  const Acceptance mac{prm.theta, core_distance_factor(kernel, prm.core_epsilon), prm.min_far_size};
+  const double far_bound = VelocityVisitor::far_bound_for(prm.theta, expansion.order());
   long m2p_count = 0, near_pairs = 0, far_terms = 0;
 #pragma omp parallel reduction(+ : m2p_count, near_pairs, far_terms)
   {
-    std::vector<double> scratch(static_cast<size_t>(expansion_.evaluate_scratch_size()));
+    std::vector<double> scratch(static_cast<size_t>(expansion.evaluate_scratch_size()));
     std::vector<int> stack;
     stack.reserve(stack_capacity(S));
 #pragma omp for schedule(dynamic, 1)
     for (long li = 0; li < nleaves; ++li) {
-      const int leaf = leaves[static_cast<size_t>(li)];
+      const int leaf = leaves_[static_cast<size_t>(li)];
       for_target_blocks(T, tcells[static_cast<size_t>(leaf)], su, sv, sw,
                         [&](const double* tx, const double* ty, const double* tz, double* u, double* v, double* w) {
-                          VelocityVisitor vis{S, expansion_, kernel_, curl_.data(), source_slot_.data(), tx, ty, tz,
+                          VelocityVisitor vis{S, expansion, kernel, curl_.data(), source_slot_.data(), tx, ty, tz,
                                               scratch.data(), u, v, w};
                           vis.prepared = &sources;
                           for (int a = leaf; a >= 0; a = tcells[static_cast<size_t>(a)].parent)
@@ -368,37 +435,90 @@ void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targ
   stats_.near_pairs = near_pairs;
   stats_.far_terms = far_terms;
   stats_.near_s = seconds_since(t0);
-  stats_.work = fmm_work(stats_, params_.order, static_cast<long>(S.segments().size()));
-
-  const auto& order = T.order();
-  for (size_t i = 0; i < m; ++i) {
-    const auto j = static_cast<Eigen::Index>(order[i]);
-    out(0, j) = su[i];
-    out(1, j) = sv[i];
-    out(2, j) = sw[i];
-  }
 }
 
-void AutoEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
-  // Direct summation's interactions in the units of FmmStats::work: (segment, target lane) pairs.
-  const double lanes = static_cast<double>((targets.cols() + kTargetBlock - 1) / kTargetBlock * kTargetBlock);
-  const double pairs = static_cast<double>(segments.size()) * lanes;
-  if (pairs < break_even_ || pairs < retry_at_) {
-    direct_.induced_velocity(segments, targets, out);
-    last_ = EvaluatorKind::Direct;
-    ++choices_.direct;
-    return;
-  }
-  fmm_.induced_velocity(segments, targets, out);
-  last_ = EvaluatorKind::Fmm;
-  ++choices_.fmm;
+void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
+  last_.build(segments, targets);
+  last_.apply(segments.gamma.data(), out);
+}
+
+std::unique_ptr<EvaluationPlan> FmmEvaluator::plan(const Segments& segments, const Points& targets) {
+  auto p = std::make_unique<FmmPlan>(*this);
+  p->build(segments, targets);
+  return p;
+}
+
+bool AutoEvaluator::choose_fmm(double pairs) {
+  const bool fmm = !(pairs < break_even_ || pairs < retry_at_);
+  last_ = fmm ? EvaluatorKind::Fmm : EvaluatorKind::Direct;
+  ++(fmm ? choices_.fmm : choices_.direct);
+  return fmm;
+}
+
+void AutoEvaluator::record_fmm(const FmmStats& stats, double pairs) {
   // A call with few targets sums directly inside the FMM (exact, and no slower): not a fallback.
-  if (!fmm_.last_stats().summed_directly && fmm_.last_stats().work > kAutoWorkRatio * pairs) {
+  if (!stats.summed_directly && stats.work > kAutoWorkRatio * pairs) {
     retry_at_ = kAutoRetryGrowth * pairs;
     ++choices_.fallbacks;
   } else {
     retry_at_ = 0;
   }
+}
+
+namespace {
+
+// Direct summation's interactions in the units of FmmStats::work: (segment, target lane) pairs.
+double lane_pairs(const Segments& segments, const Points& targets) {
+  const double lanes = static_cast<double>((targets.cols() + kTargetBlock - 1) / kTargetBlock * kTargetBlock);
+  return static_cast<double>(segments.size()) * lanes;
+}
+
+/// "auto"'s plan: the choice per apply(), a direct and an FMM plan of the geometry made when first chosen.
+class AutoPlan final : public EvaluationPlan {
+ public:
+  AutoPlan(AutoEvaluator& evaluator, DirectEvaluator& direct, const FmmEvaluator& fmm, const Segments& segments,
+           const Points& targets)
+      : auto_(evaluator), direct_(direct), fmm_(fmm), segments_(segments), targets_(targets),
+        pairs_(lane_pairs(segments, targets)) {}
+  void apply(const double* gamma, Points& out) override {
+    if (!auto_.choose_fmm(pairs_)) {
+      if (!direct_plan_) direct_plan_ = direct_.plan(segments_, targets_);
+      direct_plan_->apply(gamma, out);
+      return;
+    }
+    if (!fmm_plan_) {
+      fmm_plan_ = std::make_unique<FmmPlan>(fmm_);
+      fmm_plan_->build(segments_, targets_);
+    }
+    fmm_plan_->apply(gamma, out);
+    auto_.record_fmm(fmm_plan_->stats(), pairs_);
+  }
+
+ private:
+  AutoEvaluator& auto_;
+  DirectEvaluator& direct_;
+  const FmmEvaluator& fmm_;
+  Segments segments_;
+  Points targets_;
+  double pairs_;
+  std::unique_ptr<EvaluationPlan> direct_plan_;
+  std::unique_ptr<FmmPlan> fmm_plan_;
+};
+
+}  // namespace
+
+void AutoEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
+  const double pairs = lane_pairs(segments, targets);
+  if (!choose_fmm(pairs)) {
+    direct_.induced_velocity(segments, targets, out);
+    return;
+  }
+  fmm_.induced_velocity(segments, targets, out);
+  record_fmm(fmm_.last_stats(), pairs);
+}
+
+std::unique_ptr<EvaluationPlan> AutoEvaluator::plan(const Segments& segments, const Points& targets) {
+  return std::make_unique<AutoPlan>(*this, direct_, fmm_, segments, targets);
 }
 
 }  // namespace fastwake

@@ -28,6 +28,7 @@
 // Determinism: the traversal is serial and each target cell's interaction lists keep its order;
 // every phase runs OpenMP-parallel over cells that own their outputs, and every target sums its
 // contributions in the same order for any thread count. Hot loops allocate nothing.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -114,27 +115,61 @@ double fmm_work(const FmmStats& stats, int order, long segments);
 void build_interaction_lists(const Octree& targets, const Octree& sources, const FmmParameters& params,
                              const SegmentKernel& kernel, InteractionLists& lists);
 
+class FmmEvaluator;
+
+/// The FMM's plan of one geometry: the source tree (its segments in tree order, long ones cut),
+/// the target tree, the interaction lists and which cells carry expansions. apply() runs the
+/// passes that depend on the circulations: P2M, M2M, M2L, L2L, L2P and the near field. Few
+/// targets: the plan sums directly (FmmStats::summed_directly).
+class FmmPlan final : public EvaluationPlan {
+ public:
+  /// Plans for `evaluator`'s kernel and parameters (it must outlive the plan).
+  explicit FmmPlan(const FmmEvaluator& evaluator) : eval_(evaluator) {}
+  /// (Re)builds the plan for this geometry, reusing the plan's memory.
+  void build(const Segments& segments, const Points& targets);
+  void apply(const double* gamma, Points& out) override;
+  /// Build times and counts of build(), phase times and counts of the last apply().
+  const FmmStats& stats() const { return stats_; }
+
+ private:
+  void upward_pass();
+  void downward_pass();
+  void near_field();
+
+  const FmmEvaluator& eval_;
+  FmmStats stats_;
+  Eigen::Index num_targets_ = 0;
+  bool direct_ = false;
+  std::unique_ptr<EvaluationPlan> direct_plan_;  ///< few targets: direct summation's plan
+  Octree sources_tree_, targets_tree_;
+  std::vector<int> source_of_;  ///< per tree-order source segment: its index in the planned segments
+  P2pSources prepared_;         ///< the P2P kernel's quantities of the tree's segments (per apply)
+  InteractionLists lists_;
+  std::vector<int> source_slot_, local_slot_, leaves_;
+  std::vector<double> moments_, curl_, local_;
+  std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
+};
+
 class FmmEvaluator final : public VelocityEvaluator {
  public:
   /// kernel: used for the near field; the far field is the singular law (as in the treecode).
   explicit FmmEvaluator(SegmentKernel kernel = {}, const TreecodeOptions& options = {});
   std::string_view name() const override { return "fmm"; }
+  /// A plan made and applied once (the evaluator keeps it, so its memory serves the next call).
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
+  std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets) override;
 
   const SegmentKernel& kernel() const { return kernel_; }
   const FmmParameters& parameters() const { return params_; }
-  const FmmStats& last_stats() const { return stats_; }
+  const SegmentExpansion& expansion() const { return expansion_; }
+  /// The statistics of the last induced_velocity() call.
+  const FmmStats& last_stats() const { return last_.stats(); }
 
  private:
   SegmentKernel kernel_;
   FmmParameters params_;
   SegmentExpansion expansion_;
-  FmmStats stats_;
-  // Reused between calls.
-  InteractionLists lists_;
-  std::vector<int> source_slot_, local_slot_;
-  std::vector<double> moments_, curl_, local_;
-  std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
+  FmmPlan last_{*this};
 };
 
 /// "auto": direct summation below `break_even` interactions (segments × targets) per evaluation
@@ -156,6 +191,9 @@ class AutoEvaluator final : public VelocityEvaluator {
         break_even_(break_even >= 0 ? break_even : auto_break_even_interactions(options.tolerance)) {}
   std::string_view name() const override { return "auto"; }
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
+  /// Chooses per apply(), as induced_velocity() does per call, between a direct plan and an FMM
+  /// plan of the same geometry (each made when first chosen).
+  std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets) override;
 
   const AutoChoices* auto_choices() const override { return &choices_; }
   /// The evaluator the last call used (Direct or Fmm), and the calls of each so far.
@@ -167,6 +205,10 @@ class AutoEvaluator final : public VelocityEvaluator {
   const FmmEvaluator& fmm() const { return fmm_; }
   /// The interactions per evaluation from which the FMM is taken.
   double break_even() const { return break_even_; }
+  /// Whether an evaluation of `pairs` (segment, target lane) interactions goes to the FMM.
+  bool choose_fmm(double pairs);
+  /// Records the FMM evaluation just made (its stats) of `pairs` interactions.
+  void record_fmm(const FmmStats& stats, double pairs);
 
  private:
   DirectEvaluator direct_;

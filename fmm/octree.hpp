@@ -56,6 +56,9 @@ class Octree {
   const OctreeCell& cell(int i) const { return cells_[static_cast<size_t>(i)]; }
   /// The segments in tree order.
   const Segments& segments() const { return sorted_; }
+  /// Their circulations, writable: Γ takes no part in the tree's structure, so a plan sets them
+  /// anew for each evaluation (fmm/fmm.hpp, FmmPlan).
+  std::vector<double>& circulations() { return sorted_.gamma; }
   /// order()[i] = original index of the i-th segment in tree order.
   const std::vector<int>& order() const { return order_; }
   int levels() const { return static_cast<int>(level_begin_.size()) - 1; }

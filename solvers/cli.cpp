@@ -11,6 +11,33 @@
 
 namespace fastwake {
 
+namespace {
+
+/// The short result on stdout: size, time and the coefficients a user looks at first.
+void print_result(const CaseSpec& spec, const RunReport& r, const std::filesystem::path& out_dir) {
+  if (spec.type == SimulationType::Unsteady)
+    std::printf("case %s: %d bound panels, %d steps, %d wake nodes, %.3f s\n", spec.name.c_str(), r.bound_panels,
+                r.steps, r.wake_nodes, r.wall_time_s);
+  else
+    std::printf("case %s: steady, %d bound panels, %.3f s\n", spec.name.c_str(), r.bound_panels, r.wall_time_s);
+  const bool unsteady = spec.type == SimulationType::Unsteady;
+  const AeroCoefficients& t = unsteady ? r.total_average : r.total;
+  const char* what = unsteady ? "averaged over the last" : "total";
+  if (unsteady) std::printf("  %s %d steps:\n", what, r.window_steps);
+  if (!spec.has_rotor())
+    std::printf("  total: CL = %.5f  CD = %.5f  CY = %.3e  CMy = %.5f\n", t.CL, t.CD, t.CY, t.body.CM.y());
+  const auto& groups = unsteady ? r.groups_average : r.groups;
+  for (const auto& g : groups) {
+    if (g.rotor)
+      std::printf("  %s: CT = %.6f  CQ = %.7f\n", g.name.c_str(), g.CT, g.CQ);
+    else if (groups.size() > 1)
+      std::printf("  %s: CL = %.5f  CD = %.5f\n", g.name.c_str(), g.c.CL, g.c.CD);
+  }
+  std::printf("  results in %s\n", out_dir.string().c_str());
+}
+
+}  // namespace
+
 int fastwake_main(int argc, char** argv) {
   CLI::App app{"FastWake: unsteady vortex-lattice solver with fast wake evaluation", "fastwake"};
   app.set_version_flag("--version", std::string("fastwake ") + FASTWAKE_VERSION);
@@ -63,27 +90,7 @@ int fastwake_main(int argc, char** argv) {
     opt.quiet = quiet;
     if (!quiet) std::cerr << "fastwake: running '" << spec.name << "' -> " << opt.out_dir.string() << "\n";
     const RunReport r = run_case(spec, opt);
-    if (!quiet) {
-      if (spec.type == SimulationType::Unsteady)
-        std::printf("case %s: %d bound panels, %d steps, %d wake nodes, %.3f s\n", spec.name.c_str(), r.bound_panels,
-                    r.steps, r.wake_nodes, r.wall_time_s);
-      else
-        std::printf("case %s: steady, %d bound panels, %.3f s\n", spec.name.c_str(), r.bound_panels, r.wall_time_s);
-      const bool unsteady = spec.type == SimulationType::Unsteady;
-      const AeroCoefficients& t = unsteady ? r.total_average : r.total;
-      const char* what = unsteady ? "averaged over the last" : "total";
-      if (unsteady) std::printf("  %s %d steps:\n", what, r.window_steps);
-      if (!spec.has_rotor())
-        std::printf("  total: CL = %.5f  CD = %.5f  CY = %.3e  CMy = %.5f\n", t.CL, t.CD, t.CY, t.body.CM.y());
-      const auto& groups = unsteady ? r.groups_average : r.groups;
-      for (const auto& g : groups) {
-        if (g.rotor)
-          std::printf("  %s: CT = %.6f  CQ = %.7f\n", g.name.c_str(), g.CT, g.CQ);
-        else if (groups.size() > 1)
-          std::printf("  %s: CL = %.5f  CD = %.5f\n", g.name.c_str(), g.c.CL, g.c.CD);
-      }
-      std::printf("  results in %s\n", opt.out_dir.string().c_str());
-    }
+    if (!quiet) print_result(spec, r, opt.out_dir);
     return 0;
   } catch (const InputError& e) {
     std::cerr << "fastwake: error: " << e.what() << "\n";

@@ -16,7 +16,7 @@ std::string GmresOptions::validate() const {
 InfluenceOperator::InfluenceOperator(VelocityEvaluator& evaluator, const VortexSystem& sys,
                                      std::vector<int> ring_to_column, const Points& control_points,
                                      const Points& normals, double rc_bound, double rc_wake)
-    : eval_(evaluator), cps_(control_points), normals_(normals) {
+    : cps_(control_points), normals_(normals) {
   if (static_cast<int>(ring_to_column.size()) != sys.num_rings)
     throw std::invalid_argument("InfluenceOperator: ring_to_column needs one entry per ring");
   std::vector<const VortexSystem::Segment*> kept;
@@ -31,12 +31,13 @@ InfluenceOperator::InfluenceOperator(VelocityEvaluator& evaluator, const VortexS
   for (size_t i = 0; i < kept.size(); ++i)
     segs_.set(i, sys.nodes.col(kept[i]->a), sys.nodes.col(kept[i]->b), 0.0,
               sys.is_bound(kept[i]->plus) ? rc_bound : rc_wake);
+  plan_ = evaluator.plan(segs_, cps_);
 }
 
 void InfluenceOperator::apply(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   for (size_t i = 0; i < items_.size(); ++i)
     segs_.gamma[i] = (items_[i].plus >= 0 ? x(items_[i].plus) : 0.0) - (items_[i].minus >= 0 ? x(items_[i].minus) : 0.0);
-  eval_.induced_velocity(segs_, cps_, u_);
+  plan_->apply(segs_.gamma.data(), u_);
   y.resize(cps_.cols());
   for (Eigen::Index i = 0; i < cps_.cols(); ++i) y(i) = u_.col(i).dot(normals_.col(i));
 }

@@ -82,7 +82,9 @@ class DenseOperator final : public LinearOperator {
 
 /// Matrix-free influence: (A x)_i = n_i · u(x_i), the velocity at control point i of every
 /// segment with the ring circulations G_r = x[column(r)] (0 for rings without a column), summed
-/// by the evaluator. Only segments next to at least one unknown ring are kept.
+/// by the evaluator. Only segments next to at least one unknown ring are kept. The geometry does
+/// not change between products, so the evaluator plans once (EvaluationPlan) and every product
+/// only applies the plan.
 class InfluenceOperator final : public LinearOperator {
  public:
   InfluenceOperator(VelocityEvaluator& evaluator, const VortexSystem& sys, std::vector<int> ring_to_column,
@@ -94,10 +96,10 @@ class InfluenceOperator final : public LinearOperator {
   struct Item {
     int plus, minus;  ///< columns, −1 for none
   };
-  VelocityEvaluator& eval_;
   std::vector<Item> items_;
   Segments segs_;
   Points cps_, normals_, u_;
+  std::unique_ptr<EvaluationPlan> plan_;
 };
 
 /// Restarted GMRES with right preconditioning and modified Gram–Schmidt; scratch space is sized

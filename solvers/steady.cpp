@@ -6,45 +6,62 @@
 
 namespace fastwake {
 
-SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestream, const SteadyOptions& opt,
-                            const ReferenceValues& ref) {
-  if (!(opt.wake_length > 0)) throw std::invalid_argument("solve_steady: wake_length must be positive");
-  SteadySolution sol;
-  sol.surfaces = std::move(surfaces);
-  const size_t ns = sol.surfaces.size();
-  {
-    ScopedTimer t(sol.times, "assemble");
-    for (const Surface& s : sol.surfaces) {
-      // Closed surfaces have no chordwise structure: rings on the mesh, control points at centroids.
-      sol.lattices.push_back(build_lattice(s, s.closed ? LatticePlacement::MeshCoincident : opt.placement));
-      sol.wakes.push_back(s.lifting && !s.trailing_edge.empty() ? flat_wake(sol.lattices.back(), freestream, opt.wake_length)
-                                                                : WakeStrip{});
-    }
-    sol.system = build_vortex_system(sol.lattices, sol.wakes);
-  }
-  const VortexSystem& sys = sol.system;
-  const int nb = sys.num_bound_rings;
+namespace {
 
-  // Columns: bound ring g → g; wake ring (0, k) of surface s → the bound ring it leaves from.
+void build_lattices(SteadySolution& sol, const Vec3& freestream, const SteadyOptions& opt) {
+  for (const Surface& s : sol.surfaces) {
+    // Closed surfaces have no chordwise structure: rings on the mesh, control points at centroids.
+    sol.lattices.push_back(build_lattice(s, s.closed ? LatticePlacement::MeshCoincident : opt.placement));
+    sol.wakes.push_back(s.lifting && !s.trailing_edge.empty() ? flat_wake(sol.lattices.back(), freestream, opt.wake_length)
+                                                              : WakeStrip{});
+  }
+  sol.system = build_vortex_system(sol.lattices, sol.wakes);
+}
+
+/// Columns: bound ring g → g; wake ring (0, k) of surface s → the bound ring it leaves from.
+std::vector<int> wake_columns(const SteadySolution& sol) {
+  const VortexSystem& sys = sol.system;
   std::vector<int> col(static_cast<size_t>(sys.num_rings), -1);
-  for (int g = 0; g < nb; ++g) col[static_cast<size_t>(g)] = g;
-  for (size_t s = 0; s < ns; ++s) {
+  for (int g = 0; g < sys.num_bound_rings; ++g) col[static_cast<size_t>(g)] = g;
+  for (size_t s = 0; s < sol.surfaces.size(); ++s) {
     const WakeStrip& w = sol.wakes[s];
     for (int r = 0; r < w.rows(); ++r)
       for (int k = 0; k + 1 < w.width; ++k)
         col[static_cast<size_t>(sys.wake_offset[s] + w.ring(r, k))] =
             sys.bound_offset[s] + sol.surfaces[s].trailing_edge_panels[static_cast<size_t>(k)];
   }
+  return col;
+}
 
+/// Control points, normals and areas in global bound order; the closed surfaces' blocks.
+void gather_control_points(SteadySolution& sol, Points& cps, Points& normals, Eigen::VectorXd& areas) {
+  const VortexSystem& sys = sol.system;
+  for (size_t s = 0; s < sol.surfaces.size(); ++s) {
+    const Lattice& L = sol.lattices[s];
+    cps.middleCols(sys.bound_offset[s], L.num_rings()) = L.control_points;
+    normals.middleCols(sys.bound_offset[s], L.num_rings()) = L.normals;
+    areas.segment(sys.bound_offset[s], L.num_rings()) = L.areas;
+    if (sol.surfaces[s].closed) sol.closed.push_back(closed_block(sys.bound_offset[s], L.num_rings(), L.areas));
+  }
+}
+
+}  // namespace
+
+SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestream, const SteadyOptions& opt,
+                            const ReferenceValues& ref) {
+  if (!(opt.wake_length > 0)) throw std::invalid_argument("solve_steady: wake_length must be positive");
+  SteadySolution sol;
+  sol.surfaces = std::move(surfaces);
+  {
+    ScopedTimer t(sol.times, "assemble");
+    build_lattices(sol, freestream, opt);
+  }
+  const VortexSystem& sys = sol.system;
+  const int nb = sys.num_bound_rings;
+  const std::vector<int> col = wake_columns(sol);
   Points cps(3, nb), normals(3, nb);
   Eigen::VectorXd areas(nb);
-  for (size_t s = 0; s < ns; ++s) {
-    cps.middleCols(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].control_points;
-    normals.middleCols(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].normals;
-    areas.segment(sys.bound_offset[s], sol.lattices[s].num_rings()) = sol.lattices[s].areas;
-  }
-  for (size_t s = 0; s < ns; ++s)
-    if (sol.surfaces[s].closed) sol.closed.push_back(closed_block(sys.bound_offset[s], sol.lattices[s].num_rings(), sol.lattices[s].areas));
+  gather_control_points(sol, cps, normals, areas);
 
   auto eval = make_evaluator(opt.evaluator, opt.kernel, &opt.tree);
   const bool gmres = opt.linear.kind == LinearSolverKind::Gmres;
@@ -89,7 +106,7 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
     sol.panel_loads = pressure_jump_loads(sys, sol.G, normals, areas, cps, sol.mean_velocity, Eigen::VectorXd(), ref);
     sol.closed_flow = closed_surface_loads(sol.surfaces, sol.lattices, sys.bound_offset, sol.G, sol.mean_velocity,
                                            freestream.replicate(1, nb), ref, sol.panel_loads);
-    for (size_t s = 0; s < ns; ++s) {
+    for (size_t s = 0; s < sol.surfaces.size(); ++s) {
       sol.surface_loads.push_back(
           integrate_loads(sol.panel_loads, sys.bound_offset[s], sol.lattices[s].num_rings(), ref.point));
       sol.total += sol.surface_loads.back();

@@ -265,86 +265,97 @@ void UnsteadySolver::advance() {
   solve_and_load();
 }
 
-void UnsteadySolver::solve_and_load() {
-  const bool gmres = opt_.linear.kind == LinearSolverKind::Gmres;
-  const bool dense = !gmres || opt_.linear.gmres.matvec == GmresMatvec::Dense;
-  // Bodies in relative motion: the blocks between them and the near field change every step.
-  if (!rigid_) circulation_->invalidate();
-  {
-    ScopedTimer t(times_, "assemble");
-    rebuild_system();
-    if (dense && !assembled_) {
-      // First step: the whole matrix.
+void UnsteadySolver::assemble_matrix() {
+  rebuild_system();
+  const bool dense = opt_.linear.kind == LinearSolverKind::Lu || opt_.linear.gmres.matvec == GmresMatvec::Dense;
+  if (dense && !assembled_) {
+    // First step: the whole matrix.
+    std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
+    for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
+    A_ = Eigen::MatrixXd::Zero(nb_, nb_);
+    assemble_influence(opt_.kernel, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake, A_);
+    assembled_ = true;
+  } else if (dense && !rigid_) {
+    // Only blocks between surfaces of different rigid bodies change (their relative position
+    // does); blocks within a body are invariant under its rigid motion.
+    for (size_t sj = 0; sj < surfaces_.size(); ++sj) {
+      const int nj = lattices_[sj].num_rings(), oj = offset_[sj];
       std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
-      for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
-      A_ = Eigen::MatrixXd::Zero(nb_, nb_);
-      assemble_influence(opt_.kernel, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake, A_);
-      assembled_ = true;
-    } else if (dense && !rigid_) {
-      // Only blocks between surfaces of different rigid bodies change (their relative position
-      // does); blocks within a body are invariant under its rigid motion.
-      for (size_t sj = 0; sj < surfaces_.size(); ++sj) {
-        const int nj = lattices_[sj].num_rings(), oj = offset_[sj];
-        std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
-        for (int g = 0; g < nj; ++g) col[static_cast<size_t>(oj + g)] = g;
-        for (size_t si = 0; si < surfaces_.size(); ++si) {
-          if (body_[si] == body_[sj]) continue;
-          const int ni = lattices_[si].num_rings(), oi = offset_[si];
-          Eigen::MatrixXd block = Eigen::MatrixXd::Zero(ni, nj);
-          assemble_influence(opt_.kernel, system_, col, cps_.middleCols(oi, ni), normals_.middleCols(oi, ni),
-                             opt_.rc_bound, opt_.rc_wake, block);
-          A_.block(oi, oj, ni, nj) = block;
-        }
+      for (int g = 0; g < nj; ++g) col[static_cast<size_t>(oj + g)] = g;
+      for (size_t si = 0; si < surfaces_.size(); ++si) {
+        if (body_[si] == body_[sj]) continue;
+        const int ni = lattices_[si].num_rings(), oi = offset_[si];
+        Eigen::MatrixXd block = Eigen::MatrixXd::Zero(ni, nj);
+        assemble_influence(opt_.kernel, system_, col, cps_.middleCols(oi, ni), normals_.middleCols(oi, ni),
+                           opt_.rc_bound, opt_.rc_wake, block);
+        A_.block(oi, oj, ni, nj) = block;
       }
     }
   }
-  // Wake-induced velocity at the control points (bound circulations zero in this evaluation).
-  Eigen::VectorXd Gw = Eigen::VectorXd::Zero(system_.num_rings);
-  for (size_t s = 0; s < wakes_.size(); ++s)
-    if (wakes_[s].num_rings() > 0) Gw.segment(system_.wake_offset[s], wakes_[s].num_rings()) = wakes_[s].gamma;
-  Points v_wake;
-  {
-    ScopedTimer t(times_, "assemble");
-    system_.fill_segments(Gw, cores_, segs_);
-    evaluator_->induced_velocity(segs_, cps_, v_wake);
-  }
-  {
-    ScopedTimer t(times_, "solve");
-    Eigen::VectorXd rhs(nb_);
-    for (int i = 0; i < nb_; ++i)
-      rhs(i) = (Vec3(cp_velocity_.col(i)) - freestream_ - Vec3(v_wake.col(i))).dot(Vec3(normals_.col(i)));
-    if (!circulation_->factorized()) circulation_->factorize(A_);
-    // GMRES from the previous step's circulations (G_ still holds them).
-    std::unique_ptr<LinearOperator> op;
-    if (gmres && dense) op = std::make_unique<DenseOperator>(A_);
-    else if (gmres) {
+}
+
+void UnsteadySolver::solve_circulations(const Points& v_wake) {
+  Eigen::VectorXd rhs(nb_);
+  for (int i = 0; i < nb_; ++i)
+    rhs(i) = (Vec3(cp_velocity_.col(i)) - freestream_ - Vec3(v_wake.col(i))).dot(Vec3(normals_.col(i)));
+  if (!circulation_->factorized()) circulation_->factorize(A_);
+  // GMRES from the previous step's circulations (G_ still holds them).
+  std::unique_ptr<LinearOperator> op;
+  if (opt_.linear.kind == LinearSolverKind::Gmres) {
+    if (opt_.linear.gmres.matvec == GmresMatvec::Dense) {
+      op = std::make_unique<DenseOperator>(A_);
+    } else {
       std::vector<int> col(static_cast<size_t>(system_.num_rings), -1);
       for (int g = 0; g < nb_; ++g) col[static_cast<size_t>(g)] = g;
       op = std::make_unique<InfluenceOperator>(*evaluator_, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake);
     }
-    const auto near_field = [&] {
-      return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
-    };
-    circulation_->solve(op.get(), near_field, rhs, G_, step_);
+  }
+  const auto near_field = [&] {
+    return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
+  };
+  circulation_->solve(op.get(), near_field, rhs, G_, step_);
+}
+
+void UnsteadySolver::solve_and_load() {
+  // Bodies in relative motion: the blocks between them and the near field change every step.
+  if (!rigid_) circulation_->invalidate();
+  {
+    ScopedTimer t(times_, "assemble");
+    assemble_matrix();
+  }
+  // The control points see every segment twice, with the same geometry: the wake's circulations
+  // alone (right-hand side), then the bound ones alone (loads). One plan serves both.
+  Eigen::VectorXd Gw = Eigen::VectorXd::Zero(system_.num_rings);
+  for (size_t s = 0; s < wakes_.size(); ++s)
+    if (wakes_[s].num_rings() > 0) Gw.segment(system_.wake_offset[s], wakes_[s].num_rings()) = wakes_[s].gamma;
+  Points v_wake;
+  std::unique_ptr<EvaluationPlan> at_control_points;
+  {
+    ScopedTimer t(times_, "assemble");
+    system_.fill_segments(Gw, cores_, segs_);
+    at_control_points = evaluator_->plan(segs_, cps_);
+    at_control_points->apply(segs_.gamma.data(), v_wake);
   }
   {
-    ScopedTimer t(times_, "loads");
-    Eigen::VectorXd Gall = Gw;
-    Gall.head(nb_) = G_;
-    Eigen::VectorXd Gb = Eigen::VectorXd::Zero(system_.num_rings);
-    Gb.head(nb_) = G_;
-    system_.fill_segments(Gb, cores_, segs_);
-    Points v_bound;
-    evaluator_->induced_velocity(segs_, cps_, v_bound);
-    Points rel = v_bound + v_wake - cp_velocity_;
-    rel.colwise() += freestream_;
-    const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;
-    loads_ = pressure_jump_loads(system_, Gall, normals_, areas_, cps_, rel, dGdt, ref_);
-    Points onset = -cp_velocity_;
-    onset.colwise() += freestream_;
-    closed_surface_loads(surfaces_, lattices_, offset_, G_, rel, onset, ref_, loads_);
-    if (!loads_.force.allFinite()) throw NumericalFault(step_, "panel loads became non-finite");
+    ScopedTimer t(times_, "solve");
+    solve_circulations(v_wake);
   }
+  ScopedTimer t(times_, "loads");
+  Eigen::VectorXd Gall = Gw;
+  Gall.head(nb_) = G_;
+  Eigen::VectorXd Gb = Eigen::VectorXd::Zero(system_.num_rings);
+  Gb.head(nb_) = G_;
+  system_.segment_circulations(Gb, bound_gamma_);
+  Points v_bound;
+  at_control_points->apply(bound_gamma_.data(), v_bound);
+  Points rel = v_bound + v_wake - cp_velocity_;
+  rel.colwise() += freestream_;
+  const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;
+  loads_ = pressure_jump_loads(system_, Gall, normals_, areas_, cps_, rel, dGdt, ref_);
+  Points onset = -cp_velocity_;
+  onset.colwise() += freestream_;
+  closed_surface_loads(surfaces_, lattices_, offset_, G_, rel, onset, ref_, loads_);
+  if (!loads_.force.allFinite()) throw NumericalFault(step_, "panel loads became non-finite");
 }
 
 ForceMoment UnsteadySolver::surface_load(size_t s) const {

@@ -117,6 +117,8 @@ class UnsteadySolver {
   void scatter_wake_nodes(const Points& x);
   void wake_velocity(Points& u);
   void solve_and_load();
+  void assemble_matrix();
+  void solve_circulations(const Points& v_wake);
   void verify(const Points& x, const Points& u);
 
   std::vector<Surface> surfaces_;
@@ -153,6 +155,7 @@ class UnsteadySolver {
   int verifications_ = 0;
   PhaseTimes times_;
   Segments segs_;
+  std::vector<double> bound_gamma_;
 };
 
 }  // namespace fastwake

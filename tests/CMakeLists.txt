@@ -28,6 +28,7 @@ fastwake_add_test(fmm_test)
 fastwake_add_test(closed_body_test)
 fastwake_add_test(closed_body_cli_test)
 fastwake_add_test(linear_test)
+fastwake_add_test(plan_test)
 
 # The folders' layer rule (core/ <- fmm/ <- solvers/), and proof that the check catches a breach.
 add_test(NAME layers.source_tree COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
@@ -35,3 +36,4 @@ add_test(NAME layers.catches_core_including_solvers
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layers/bad_core -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
 set_tests_properties(layers.catches_core_including_solvers PROPERTIES
                      PASS_REGULAR_EXPRESSION "core/uses_solver.hpp: #include \"solvers/run.hpp\"")
+

@@ -1,0 +1,108 @@
+// What the plan/apply split of the evaluators saves (fmm/evaluator.hpp, EvaluationPlan): GMRES
+// with the matrix-free fast product on a closed sphere, each solve once with the evaluator's plan
+// made once per solve and applied to every product ("plan"), and once with every product building
+// its trees again ("replan": the evaluator behind an adapter that offers no plan, which is what
+// every product did before the split). Both run in the same process on the same system, so their
+// ratio is measured on the same machine state; the two solutions are compared bit for bit.
+//
+//   plan_reuse [--benchmark_repetitions=3]   (defaults: 6·52² = 16,224 panels, tolerance 1e-6)
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "core/closed_body.hpp"
+#include "core/generators.hpp"
+#include "fmm/fmm.hpp"
+#include "solvers/circulation_solver.hpp"
+#include "solvers/near_field.hpp"
+
+using namespace fastwake;
+
+namespace {
+
+/// The wrapped evaluator without a plan of its own: VelocityEvaluator::plan()'s default, a fresh
+/// evaluation (trees, lists and all) at every apply().
+class Replanning final : public VelocityEvaluator {
+ public:
+  explicit Replanning(VelocityEvaluator& inner) : inner_(inner) {}
+  std::string_view name() const override { return inner_.name(); }
+  void induced_velocity(const Segments& s, const Points& t, Points& out) override { inner_.induced_velocity(s, t, out); }
+
+ private:
+  VelocityEvaluator& inner_;
+};
+
+/// A unit cube sphere in V∞ = (1, 0, 0): its lattice, vortex system, right-hand side and GMRES.
+struct SphereSystem {
+  static constexpr int kDivisions = 52;
+  SegmentKernel kernel{CoreModel::Singular, 2};
+  std::vector<Lattice> lattices;
+  VortexSystem sys;
+  std::vector<int> col;
+  Eigen::VectorXd rhs;
+  std::unique_ptr<CirculationSolver> solver;
+  FmmEvaluator fmm{kernel, TreecodeOptions{}};
+
+  SphereSystem() {
+    SphereParams p;
+    p.mesh = SphereMesh::CubeSphere;
+    p.cube_divisions = kDivisions;
+    lattices.push_back(build_lattice(make_sphere(p, "sphere", "sphere"), LatticePlacement::MeshCoincident));
+    sys = build_vortex_system(lattices, {WakeStrip{}});
+    const Lattice& L = lattices.front();
+    const int n = L.num_rings();
+    col.resize(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) col[static_cast<size_t>(i)] = i;
+    rhs.resize(n);
+    for (int i = 0; i < n; ++i) rhs(i) = -Vec3(1, 0, 0).dot(Vec3(L.normals.col(i)));
+    LinearOptions o;
+    o.kind = LinearSolverKind::Gmres;
+    o.gmres.matvec = GmresMatvec::Fast;
+    o.gmres.tolerance = 1e-6;
+    solver = std::make_unique<CirculationSolver>(o, std::vector<ClosedBlock>{closed_block(0, n, L.areas)}, L.areas);
+  }
+  /// One solve from rest with the products of `eval`.
+  Eigen::VectorXd solve(VelocityEvaluator& eval) {
+    const Lattice& L = lattices.front();
+    InfluenceOperator op(eval, sys, col, L.control_points, L.normals, 0.0, 0.0);
+    const auto near_field = [&] { return make_near_field(kernel, lattices, sys, L.control_points, L.normals, 0.0, 3.0); };
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(rhs.size());
+    solver->solve(&op, near_field, rhs, x, 0);
+    return x;
+  }
+};
+
+SphereSystem& sphere() {
+  static SphereSystem s;
+  return s;
+}
+
+void run(benchmark::State& state, bool plan) {
+  SphereSystem& s = sphere();
+  Replanning replanning(s.fmm);
+  VelocityEvaluator& eval = plan ? static_cast<VelocityEvaluator&>(s.fmm) : replanning;
+  // The two paths must agree bit for bit: the plan changes where work is done, not the arithmetic.
+  static const Eigen::VectorXd reference = s.solve(s.fmm);  // also builds the preconditioner, outside the timing
+  Eigen::VectorXd x;
+  for (auto _ : state) x = s.solve(eval);
+  if (x != reference) {
+    std::fprintf(stderr, "plan_reuse: the %s solution differs from the planned one\n", plan ? "plan" : "replan");
+    std::exit(1);
+  }
+  state.counters["panels"] = static_cast<double>(x.size());
+  state.counters["products"] = s.solver->summary().last_iterations;
+  state.counters["s_per_product"] = benchmark::Counter(
+      static_cast<double>(s.solver->summary().last_iterations) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_GmresFmmSphere_Plan(benchmark::State& state) { run(state, true); }
+void BM_GmresFmmSphere_Replan(benchmark::State& state) { run(state, false); }
+
+}  // namespace
+
+BENCHMARK(BM_GmresFmmSphere_Plan)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_GmresFmmSphere_Replan)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_MAIN();
