@@ -5,10 +5,14 @@
 // every product did before the split). Both run in the same process on the same system, so their
 // ratio is measured on the same machine state; the two solutions are compared bit for bit.
 //
-//   plan_reuse [--benchmark_repetitions=3]   (defaults: 6·52² = 16,224 panels, tolerance 1e-6)
+//   plan_reuse [--benchmark_repetitions=3]   (6·52² = 16,224 panels; the argument k: tolerance 10^−k,
+//                                             GMRES to the same tolerance, as a case's default would)
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <cstdlib>
 #include <memory>
 
@@ -43,9 +47,12 @@ struct SphereSystem {
   std::vector<int> col;
   Eigen::VectorXd rhs;
   std::unique_ptr<CirculationSolver> solver;
-  FmmEvaluator fmm{kernel, TreecodeOptions{}};
+  TreecodeOptions options;
+  std::unique_ptr<FmmEvaluator> fmm;
 
-  SphereSystem() {
+  explicit SphereSystem(double tolerance) {
+    options.tolerance = tolerance;
+    fmm = std::make_unique<FmmEvaluator>(kernel, options);
     SphereParams p;
     p.mesh = SphereMesh::CubeSphere;
     p.cube_divisions = kDivisions;
@@ -60,7 +67,7 @@ struct SphereSystem {
     LinearOptions o;
     o.kind = LinearSolverKind::Gmres;
     o.gmres.matvec = GmresMatvec::Fast;
-    o.gmres.tolerance = 1e-6;
+    o.gmres.tolerance = std::max(1e-8, tolerance);
     solver = std::make_unique<CirculationSolver>(o, std::vector<ClosedBlock>{closed_block(0, n, L.areas)}, L.areas);
   }
   /// One solve from rest with the products of `eval`.
@@ -74,17 +81,19 @@ struct SphereSystem {
   }
 };
 
-SphereSystem& sphere() {
-  static SphereSystem s;
-  return s;
+SphereSystem& sphere(int k) {
+  static std::map<int, std::unique_ptr<SphereSystem>> systems;
+  auto& s = systems[k];
+  if (!s) s = std::make_unique<SphereSystem>(std::pow(10.0, -k));
+  return *s;
 }
 
 void run(benchmark::State& state, bool plan) {
-  SphereSystem& s = sphere();
-  Replanning replanning(s.fmm);
-  VelocityEvaluator& eval = plan ? static_cast<VelocityEvaluator&>(s.fmm) : replanning;
+  SphereSystem& s = sphere(static_cast<int>(state.range(0)));
+  Replanning replanning(*s.fmm);
+  VelocityEvaluator& eval = plan ? static_cast<VelocityEvaluator&>(*s.fmm) : replanning;
   // The two paths must agree bit for bit: the plan changes where work is done, not the arithmetic.
-  static const Eigen::VectorXd reference = s.solve(s.fmm);  // also builds the preconditioner, outside the timing
+  const Eigen::VectorXd reference = s.solve(*s.fmm);  // also builds the preconditioner, outside the timing
   Eigen::VectorXd x;
   for (auto _ : state) x = s.solve(eval);
   if (x != reference) {
@@ -96,6 +105,15 @@ void run(benchmark::State& state, bool plan) {
   state.counters["s_per_product"] = benchmark::Counter(
       static_cast<double>(s.solver->summary().last_iterations) * static_cast<double>(state.iterations()),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  // One product's plan (trees and lists) and apply phases, from a separate evaluation.
+  Points u;
+  const Lattice& L = s.lattices.front();
+  Segments segs;
+  s.sys.fill_segments(reference, {0.0, 0.0}, segs);
+  s.fmm->induced_velocity(segs, L.control_points, u);
+  const FmmStats& st = s.fmm->last_stats();
+  state.counters["plan_s"] = st.build_s + st.lists_s;
+  state.counters["apply_s"] = st.total_s() - st.build_s - st.lists_s;
 }
 
 void BM_GmresFmmSphere_Plan(benchmark::State& state) { run(state, true); }
@@ -103,6 +121,6 @@ void BM_GmresFmmSphere_Replan(benchmark::State& state) { run(state, false); }
 
 }  // namespace
 
-BENCHMARK(BM_GmresFmmSphere_Plan)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_GmresFmmSphere_Replan)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_GmresFmmSphere_Plan)->Arg(6)->Arg(3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_GmresFmmSphere_Replan)->Arg(6)->Arg(3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();
