@@ -114,6 +114,9 @@ void run(benchmark::State& state, bool plan) {
   const FmmStats& st = s.fmm->last_stats();
   state.counters["plan_s"] = st.build_s + st.lists_s;
   state.counters["apply_s"] = st.total_s() - st.build_s - st.lists_s;
+  state.counters["p2m_m2m_s"] = st.p2m_s + st.m2m_s;
+  state.counters["m2l_l2l_l2p_s"] = st.m2l_s + st.l2l_s + st.l2p_s;
+  state.counters["near_s"] = st.near_s;
 }
 
 void BM_GmresFmmSphere_Plan(benchmark::State& state) { run(state, true); }

@@ -5,7 +5,7 @@
 // Every fast evaluation allocates tens of MB of buffers (the split segments, the trees' copies in
 // tree order, Morton keys) and frees them at its end. glibc serves blocks above its mmap threshold
 // with fresh mappings, so each evaluation faulted in and zeroed new pages and unmapped them again:
-// about 5 % of a long-wake FMM evaluation (bench/README.md, "A real free wake"). Raising the
+// about 5 % of a long-wake FMM evaluation (docs/performance.md, "A real free wake"). Raising the
 // threshold to glibc's largest (32 MiB on 64-bit) and not trimming the heap keeps the freed blocks
 // for the next evaluation; peak memory is what the run needed anyway.
 #include <cstdlib>

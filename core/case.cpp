@@ -499,7 +499,7 @@ void read_sphere(Reader& r, const toml::table& t, SphereParams& p) {
   p.center = r.vec3("center", Vec3::Zero());
   p.mesh = r.choice("mesh", "lat-long", {"lat-long", "cube-sphere"}) == "lat-long" ? SphereMesh::LatLong
                                                                                    : SphereMesh::CubeSphere;
-  const char* other = p.mesh == SphereMesh::LatLong ? "cube_divisions" : "latitude_panels";
+  const char* other = p.mesh == SphereMesh::LatLong ? "latitude_panels and longitude_panels" : "cube_divisions";
   for (const char* k : {"latitude_panels", "longitude_panels", "cube_divisions"}) {
     const bool latlong_key = std::string_view(k) != "cube_divisions";
     if (t.get(k) && latlong_key != (p.mesh == SphereMesh::LatLong))

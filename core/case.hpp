@@ -63,7 +63,7 @@ struct CaseSpec {
   std::optional<double> kinematic_viscosity;  ///< freestream.kinematic_viscosity (needed by core growth)
 
   std::optional<double> ref_velocity;    ///< default |freestream.velocity|
-  std::optional<double> ref_area;        ///< default: total area of the lifting surfaces
+  std::optional<double> ref_area;        ///< default: total area of the surfaces (rotors: the disc)
   std::optional<double> ref_length;      ///< default: chord of the first surface
   Vec3 ref_point = Vec3::Zero();
 

@@ -77,7 +77,7 @@ struct TreecodeOptions;  // fmm/treecode.hpp
 /// (segments × targets) per evaluation; above, the FMM while it counts less work than direct.
 /// The FMM's cost per interaction grows as the tolerance tightens, so the break-even does too.
 /// Timed on the rotor-wake sweep, direct and FMM in the same run, 2 threads, AVX-512, two or three
-/// runs (bench/README.md "Break-even of auto"): the FMM becomes faster than direct summation at
+/// runs (docs/performance.md, "Break-even of auto"): the FMM becomes faster than direct summation at
 /// ≈ 6e5 interactions at tolerance 1e-2, 1.5e6 at 1e-3, 1e7 at 1e-4, 1.2e8 at 1e-6 and 1e9 at
 /// 1e-9. 1.2e8 · (tolerance / 1e-6)^(−0.55) from 1e-6 up and 1.2e8 · (tolerance / 1e-6)^(−0.3)
 /// below give 0.95–1.8× these, the larger factors on the side of direct summation (exact). Where

@@ -14,18 +14,18 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   if (const std::string why = o.validate(); !why.empty()) throw std::invalid_argument("fmm: " + why);
   FmmParameters p;
   p.core_epsilon = o.core_fraction * o.tolerance;
-  // Measured (tests/fmm_test.cpp, bench/README.md): relative L2 error ≈ C·θ^(p+1) with the pair
+  // Measured (tests/fmm_test.cpp, docs/performance.md): relative L2 error ≈ C·θ^(p+1) with the pair
   // criterion (r_T + r_S)/R < θ; see fmm/README.md for the table behind these choices.
   const double tol = o.tolerance;
   // θ = 0.4 from 1e-4 to 1e-7 (was 0.45): with the cost balance below, 6–12 % less work on the
   // rotor wake at 2e4…3e5 segments and on rings, +6 % on a 1e5 random cloud (work-count scan,
-  // bench/README.md); 0.35 and 0.45 were worse there, and ≥ 1e-4 θ = 0.5 stays the best of
+  // the git history of bench/README.md); 0.35 and 0.45 were worse there, and ≥ 1e-4 θ = 0.5 stays the best of
   // 0.45…0.55. Below 1e-7, θ = 0.35 (p = 16 at 1e-9): 6–8 % less work than 0.4 on the rotor wake.
   p.theta = o.theta > 0 ? o.theta : (tol >= 1e-4 ? 0.5 : (tol >= 1e-7 ? 0.4 : 0.35));
   const double need = std::log(tol / (2 * 0.01)) / std::log(p.theta);  // ≥ p + 1
   p.order = o.order >= 0 ? o.order : std::clamp(static_cast<int>(std::ceil(need - 1e-9)) - 1, kLowestOrder, 30);
   p.leaf_size = o.leaf_size > 0 ? o.leaf_size : 48;
-  // Measured by the work count (bench/README.md): 128 against 32 cuts it by 10–20 % on the rotor
+  // Measured by the work count (the git history of bench/README.md): 128 against 32 cuts it by 10–20 % on the rotor
   // wake at 2e4…3e5 segments and tolerances 1e-4 and 1e-6, and by 14 % on the free wake; 512 is
   // better at 1e-6 but worse at 1e-4.
   p.target_leaf_size = 128;
@@ -140,7 +140,10 @@ void FmmPlan::build(const Segments& segments, const Points& targets) {
   num_targets_ = targets.cols();
   direct_ = false;
   direct_plan_.reset();
-  if (targets.cols() == 0 || segments.size() == 0) return;
+  if (targets.cols() == 0 || segments.size() == 0) {
+    sources_tree_ = Octree();  // nothing to sum: apply() writes zeros
+    return;
+  }
   // Few targets (the control points or load points of a small lattice against a long wake): the
   // moments alone cost about 0.75·term_count(p) P2P interactions per segment (P2M: ⌈(p + 1)/2⌉
   // Gauss points × term_count(p) terms × 6 flops against ≈ 55 flops per interaction), plus the
@@ -154,15 +157,9 @@ void FmmPlan::build(const Segments& segments, const Points& targets) {
     return;
   }
 
-  // Trees and lists. The source tree is built over the segments with Γ replaced by their index,
-  // so that every tree-order segment (a piece of a cut one too) knows where its Γ comes from.
+  // Trees and lists; every tree-order segment (a piece of a cut one too) knows where its Γ comes from.
   auto t0 = Clock::now();
-  Segments indexed = segments;
-  for (size_t i = 0; i < indexed.size(); ++i) indexed.gamma[i] = static_cast<double>(i);
-  sources_tree_ = source_tree(indexed, prm.leaf_size, prm.segment_split, &stats_.split_pieces);
-  const std::vector<double>& index = sources_tree_.segments().gamma;
-  source_of_.resize(index.size());
-  for (size_t k = 0; k < index.size(); ++k) source_of_[k] = static_cast<int>(index[k]);
+  sources_tree_ = source_tree(segments, prm.leaf_size, prm.segment_split, &stats_.split_pieces, &source_of_);
   targets_tree_ = Octree(targets, prm.target_leaf_size);
   const Octree& S = sources_tree_;
   const Octree& T = targets_tree_;

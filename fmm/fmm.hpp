@@ -52,7 +52,7 @@ struct FmmParameters {
   double segment_split = 0;  ///< TreecodeOptions::segment_split
 };
 
-/// Fills in order/θ/leaf sizes from the tolerance (measured: tests/fmm_test.cpp, bench/README.md)
+/// Fills in order/θ/leaf sizes from the tolerance (measured: tests/fmm_test.cpp, docs/performance.md)
 /// unless overridden. Throws std::invalid_argument when options.validate() fails.
 FmmParameters fmm_parameters(const TreecodeOptions& options);
 

@@ -293,7 +293,7 @@ double segment_length(const Segments& s, size_t i) {
 }
 }  // namespace
 
-long split_long_segments(const Segments& in, double max_length, Segments& out) {
+long split_long_segments(const Segments& in, double max_length, Segments& out, std::vector<int>* origin) {
   const size_t n = in.size();
   std::vector<size_t> first(n + 1, 0);  // first piece of segment i; first[n] = the total
 #pragma omp parallel for schedule(static)
@@ -314,6 +314,11 @@ long split_long_segments(const Segments& in, double max_length, Segments& out) {
       const Vec3 q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
       out.set(k, p, q, in.gamma[i], in.rc[i]);
     }
+  }
+  if (origin) {
+    origin->resize(total);
+    for (size_t i = 0; i < n; ++i)
+      for (size_t k = first[i]; k < first[i + 1]; ++k) (*origin)[k] = static_cast<int>(i);
   }
   return static_cast<long>(total - n);
 }
@@ -383,15 +388,25 @@ double longest_segment(const Segments& s) {
   return longest;
 }
 
-Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces) {
+Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces,
+                   std::vector<int>* source) {
   if (pieces) *pieces = 0;
-  if (split_factor <= 0) return Octree(segments, leaf_size);
-  const double length = split_factor * median_leaf_extent(segments, leaf_size);
-  if (!(length > 0) || longest_segment(segments) <= length) return Octree(segments, leaf_size);
+  const double length = split_factor > 0 ? split_factor * median_leaf_extent(segments, leaf_size) : 0.0;
+  if (!(length > 0) || longest_segment(segments) <= length) {
+    Octree tree(segments, leaf_size);
+    if (source) *source = tree.order();
+    return tree;
+  }
   Segments cut;
-  const long added = split_long_segments(segments, length, cut);
+  std::vector<int> origin;
+  const long added = split_long_segments(segments, length, cut, source ? &origin : nullptr);
   if (pieces) *pieces = added;
-  return Octree(cut, leaf_size);
+  Octree tree(cut, leaf_size);
+  if (source) {
+    source->resize(tree.order().size());
+    for (size_t k = 0; k < source->size(); ++k) (*source)[k] = origin[static_cast<size_t>(tree.order()[k])];
+  }
+  return tree;
 }
 
 }  // namespace fastwake

@@ -84,7 +84,8 @@ namespace fastwake {
 /// contiguous). The kernel's velocity depends on a target's distance from the segment's line and on
 /// the cosines to its end points only (core/vortex.hpp), so the pieces' velocities sum to the
 /// segment's: the split changes results by rounding only. Returns the number of pieces added.
-long split_long_segments(const Segments& in, double max_length, Segments& out);
+/// `origin` (if given) receives, per piece, the index of the segment of `in` it was cut from.
+long split_long_segments(const Segments& in, double max_length, Segments& out, std::vector<int>* origin = nullptr);
 
 /// The median over the leaves of `tree` of the diagonal of the bounding box of the leaf's segment
 /// midpoints: the size a leaf would have if its segments were points (0 for an empty tree).
@@ -103,7 +104,9 @@ double longest_segment(const Segments& s);
 /// than split_factor × median_leaf_extent(segments, leaf_size) (the leaves of the tree over
 /// `segments`, found without building it), the tree is built over the segments cut to that length
 /// (split_long_segments: exact to rounding), else over `segments`. split_factor = 0 never splits.
-/// `pieces` (if given) receives the number of pieces added.
-Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces = nullptr);
+/// `pieces` (if given) receives the number of pieces added; `source` (if given), per segment of
+/// the tree in tree order, the index in `segments` of the segment it is (or was cut from).
+Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces = nullptr,
+                   std::vector<int>* source = nullptr);
 
 }  // namespace fastwake

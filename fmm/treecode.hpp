@@ -40,7 +40,7 @@ struct TreecodeOptions {
   double core_fraction = 1.0 / 30;
   /// Segments longer than segment_split × the median leaf width are cut into pieces for the fast
   /// evaluators (source_tree() in fmm/octree.hpp; exact to rounding); 0: never (the default).
-  /// Measured (bench/README.md): 2 halves the FMM's counted work on a 25-revolution free hover
+  /// Measured (the git history of bench/README.md, "A real free wake"): 2 halves the FMM's counted work on a 25-revolution free hover
   /// wake at tolerance 1e-3 and cuts it by 13 % at 1e-4, but nearly doubles it on a small, dense
   /// cloud of long segments (tests/fmm_test.cpp), so it is an option, not a default.
   double segment_split = 0;
@@ -64,7 +64,7 @@ inline constexpr double kM2pCostPerCall = 4.0;
 /// p = 10, 29 at p = 7, 16 at p = 4, 13 at p = 3), is summed exactly, and gets no moments. The
 /// margin pays for what a multipole cell costs besides its M2Ps: moments and curl form in memory
 /// (10 KB at p = 10), its M2M shift and its M2Ls. Scanned on the rotor wake at 10⁶ segments, 2
-/// threads, Zen 5 (`evaluator_sweep --sizes 1e6 --min-far-size M`, bench/README.md, "The harmonic
+/// threads, Zen 5 (`evaluator_sweep --sizes 1e6 --min-far-size M`; docs/performance.md; the scan itself in the git history of bench/README.md, "The harmonic
 /// curl form"; two rounds): at 1e-6 (p = 10) M = 31, 48, 64 took 3.79–3.94, 3.60–3.78, 3.76–3.91 s
 /// with peak RSS 611, 518, 490 MB; at 1e-4 (p = 7) M = 19, 30, 45 took 1.78–1.91, 1.87–1.92,
 /// 1.89–1.98 s with 515, 435, 392 MB. On the step-1800 free wake of the long-wake case (p = 3,

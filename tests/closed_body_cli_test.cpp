@@ -155,7 +155,8 @@ TEST_F(ClosedCli, BadClosedBodyAndProbeInputIsExitCode2) {
   };
   const std::vector<Bad> bad = {
       {"--set surface.0.closed=false", "key 'surface[0].closed': a sphere is a closed body"},
-      {"--set surface.0.mesh=cube-sphere", "key 'surface[0].latitude_panels': belongs to mesh = \"lat-long\""},
+      {"--set surface.0.mesh=cube-sphere",
+       "key 'surface[0].latitude_panels': belongs to mesh = \"lat-long\", not to this mesh (use cube_divisions)"},
       {"--set solver.gmres.matvec=fast", "key 'solver.gmres.matvec': expected one of \"dense\", \"fmm\""},
       {"--set solver.gmres.preconditioner=ilu", "key 'solver.gmres.preconditioner': expected one of"},
       {"--set solver.gmres.tolerance=0", "key 'solver.gmres.tolerance': expected a relative residual"},

@@ -329,7 +329,7 @@ TEST(AutoEvaluator, TakesDirectSummationBelowTheBreakEvenAndTheFmmAbove) {
   EXPECT_GT(auto_break_even_interactions(1e-6), 4 * auto_break_even_interactions(1e-3));
   EXPECT_GT(auto_break_even_interactions(1e-9), 4 * auto_break_even_interactions(1e-6));
   // The measured crossings (interactions where the FMM becomes faster than direct summation on the
-  // rotor-wake sweep, bench/README.md "Break-even of auto"): the rule sits within 0.9–2× of each,
+  // rotor-wake sweep, docs/performance.md, "Break-even of auto"): the rule sits within 0.9–2× of each,
   // above it where the crossing is least certain (direct summation is exact), and never so far
   // above that the FMM's gain is given away (the rule before took direct up to 20× past 1e-2's).
   const std::pair<double, double> crossings[] = {{1e-2, 6e5}, {1e-3, 1.5e6}, {1e-4, 1e7}, {1e-6, 1.2e8}, {1e-9, 1e9}};
@@ -480,7 +480,7 @@ TEST(SegmentSplit, MedianLeafExtentWithoutTheTreeIsTheTreesValue) {
 
 // On long segments the split keeps the FMM within its tolerance; it is off by default, and where no
 // segment is long (the helices) it changes nothing. (On this small, dense cloud it adds work: the
-// printed counts; bench/README.md has the wake where it pays.)
+// printed counts; docs/performance.md has the wake where it pays.)
 TEST(SegmentSplit, KeepsTheFmmWithinTheToleranceAndIsOffByDefault) {
   const SegmentKernel k{};
   const Problem p = stretched_cloud(6000, 3000, 11);

@@ -92,6 +92,20 @@ TEST(Plan, CutSegmentsTakeTheirOwnCirculation) {
   EXPECT_LT(err, 10 * o.tolerance) << "relative L2 error of the planned FMM against direct summation";
 }
 
+TEST(Plan, AReusedFmmKeepsNothingOfItsLastGeometry) {
+  // FmmEvaluator keeps its last plan's memory for the next call; nothing else may carry over.
+  const Problem big = random_cloud(20000, 3000, 13), small = random_cloud(3000, 2000, 17);
+  FmmEvaluator fmm(SegmentKernel{CoreModel::Vatistas, 2}, TreecodeOptions{});
+  Points u, fresh;
+  fmm.induced_velocity(big.segments, big.targets, u);
+  fmm.induced_velocity(small.segments, small.targets, u);
+  FmmEvaluator(SegmentKernel{CoreModel::Vatistas, 2}, TreecodeOptions{}).induced_velocity(small.segments, small.targets, fresh);
+  EXPECT_TRUE(u == fresh);
+  fmm.induced_velocity(Segments{}, small.targets, u);
+  ASSERT_EQ(u.cols(), small.targets.cols());
+  EXPECT_EQ(u.cwiseAbs().maxCoeff(), 0.0) << "no segments, no velocity";
+}
+
 TEST(Plan, MatrixFreeProductIsTheFastEvaluatorsSum) {
   // InfluenceOperator plans once; its products must still follow x (two different x in a row).
   const Problem p = random_cloud(4000, 600, 5);
