@@ -3,6 +3,7 @@ add_library(fastwake_solvers
   cli.cpp
   coefficients.cpp
   configuration.cpp
+  convection.cpp
   describe.cpp
   influence.cpp
   linear.cpp

@@ -10,6 +10,7 @@
 #include "core/closed_body.hpp"
 #include "solvers/faults.hpp"
 #include "solvers/circulation_solver.hpp"
+#include "solvers/convection.hpp"
 
 namespace fastwake {
 
@@ -187,6 +188,54 @@ void UnsteadySolver::initialize() {
   solve_and_load();
 }
 
+void UnsteadySolver::convect_wake(const Points& u) {
+  // The predictor–corrector's second evaluation, at the predicted positions: circulations and
+  // bound geometry frozen within the step.
+  double field_s = 0;
+  const VelocityField field = [&](const Points& xp, Points& up) {
+    const auto t0 = std::chrono::steady_clock::now();
+    scatter_wake_nodes(xp);
+    {
+      ScopedTimer t(times_, "wake_velocity");
+      wake_velocity(up);
+    }
+    field_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // Adams–Bashforth 2: the same node one step ago is hi = i − width in its strip (rows shifted by
+  // shedding); the velocities of all strips one after the other.
+  ConvectionHistory history;
+  if (opt_.convection == Convection::AdamsBashforth2) {
+    Eigen::Index cols = 0;
+    for (const Points& h : prev_u_) cols += h.cols();
+    history.velocity.resize(3, cols);
+    Eigen::Index ho = 0;
+    for (size_t s = 0; s < wakes_.size(); ++s) {
+      const WakeStrip& w = wakes_[s];
+      const Points& h = prev_u_[s];
+      history.velocity.middleCols(ho, h.cols()) = h;
+      if (w.num_rings() > 0)
+        for (Eigen::Index i = 0; i < w.nodes.cols(); ++i) {
+          const Eigen::Index hi = i - w.width;
+          history.previous.push_back(hi >= 0 && hi < h.cols() ? ho + hi : -1);
+        }
+      ho += h.cols();
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const Points x = convect(opt_.convection, opt_.dt, all_wake_nodes(), u, field, &history);
+  times_.seconds["convect"] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - field_s;
+  if (opt_.convection == Convection::AdamsBashforth2) {
+    Eigen::Index o = 0;
+    for (size_t s = 0; s < wakes_.size(); ++s) {
+      if (wakes_[s].num_rings() == 0) continue;
+      const Eigen::Index n = wakes_[s].nodes.cols();
+      prev_u_[s] = u.middleCols(o, n);
+      o += n;
+    }
+  }
+  scatter_wake_nodes(x);
+}
+
 void UnsteadySolver::advance() {
   if (step_ < 0) throw std::logic_error("UnsteadySolver::advance before initialize");
   last_verify_error_ = std::nan("");
@@ -203,41 +252,7 @@ void UnsteadySolver::advance() {
       ScopedTimer t(times_, "wake_velocity");
       wake_velocity(u);
     }
-    Points x = all_wake_nodes();
-    if (opt_.convection == Convection::Euler) {
-      ScopedTimer t(times_, "convect");
-      x += opt_.dt * u;
-    } else if (opt_.convection == Convection::PredictorCorrector) {
-      Points xp = x + opt_.dt * u;
-      scatter_wake_nodes(xp);
-      Points up;
-      {
-        ScopedTimer t(times_, "wake_velocity");
-        wake_velocity(up);  // circulations and bound geometry frozen within the step
-      }
-      ScopedTimer t(times_, "convect");
-      x += 0.5 * opt_.dt * (u + up);
-    } else {
-      ScopedTimer t(times_, "convect");
-      // Second-order Adams–Bashforth where the node has a previous velocity, Euler otherwise.
-      Eigen::Index o = 0;
-      for (size_t s = 0; s < wakes_.size(); ++s) {
-        const WakeStrip& w = wakes_[s];
-        if (w.num_rings() == 0) continue;
-        const Eigen::Index n = w.nodes.cols();
-        const Points& h = prev_u_[s];  // velocities of rows 1… one step ago (rows shifted by shedding)
-        for (Eigen::Index i = 0; i < n; ++i) {
-          const Eigen::Index hi = i - w.width;  // the same node one step ago
-          if (hi >= 0 && hi < h.cols())
-            x.col(o + i) += opt_.dt * (1.5 * u.col(o + i) - 0.5 * h.col(hi));
-          else
-            x.col(o + i) += opt_.dt * u.col(o + i);
-        }
-        prev_u_[s] = u.middleCols(o, n);
-        o += n;
-      }
-    }
-    scatter_wake_nodes(x);
+    convect_wake(u);
   }
   // 3. Move the surfaces.
   ++step_;

@@ -116,6 +116,8 @@ class UnsteadySolver {
   Points all_wake_nodes() const;
   void scatter_wake_nodes(const Points& x);
   void wake_velocity(Points& u);
+  /// Moves the wake nodes one step by the case's scheme (solvers/convection.hpp); u: their velocity.
+  void convect_wake(const Points& u);
   void solve_and_load();
   void assemble_matrix();
   void solve_circulations(const Points& v_wake);
