@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Prints the Markdown tables of bench/README.md from evaluator_sweep JSON files.
+"""Prints the Markdown tables of docs/performance.md from evaluator_sweep JSON files.
 
     bench/sweep_table.py sweep-1e-6.json [more.json ...]
 

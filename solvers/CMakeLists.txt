@@ -5,6 +5,7 @@ add_library(fastwake_solvers
   configuration.cpp
   convection.cpp
   describe.cpp
+  eta.cpp
   influence.cpp
   linear.cpp
   near_field.cpp

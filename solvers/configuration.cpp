@@ -160,4 +160,42 @@ ResolvedTree resolved_tree(EvaluatorKind kind, const TreecodeOptions& o) {
   return {p.order, p.theta, p.leaf_size, p.core_epsilon};
 }
 
+UnsteadyOptions unsteady_options(const CaseSpec& c, const TimeSettings& ts) {
+  UnsteadyOptions o;
+  o.placement = c.lattice;
+  o.kernel = c.kernel;
+  o.rc_bound = c.core_radius;
+  o.rc_wake = c.wake_core_radius.value_or(c.core_radius);
+  o.core_growth = c.wake_core_growth_rate();
+  o.evaluator = c.evaluator;
+  o.tree = tree_options(c);
+  o.wake_tolerance = c.fmm_wake_tolerance.value_or(0.0);
+  o.verify_every = c.fmm_verify_every;
+  o.convection = c.convection;
+  o.dt = ts.dt;
+  o.root_vortex = c.root_vortex;
+  o.wake_start_step = c.wake_start_step;
+  o.max_wake_rows = c.wake_max_rows;
+  o.linear = resolved_linear(c);
+  return o;
+}
+
+std::vector<FrameChain> frame_chains(const Configuration& cfg) {
+  std::vector<FrameChain> out;
+  for (const auto& f : cfg.frames) out.push_back(FrameChain{f});
+  return out;
+}
+
+SteadyOptions steady_options(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref) {
+  SteadyOptions o;
+  o.placement = c.lattice;
+  o.kernel = c.kernel;
+  o.core_radius = c.core_radius;
+  o.evaluator = c.evaluator;
+  o.tree = tree_options(c);
+  o.wake_length = resolve_wake_length(c, cfg.surfaces, ref);
+  o.linear = resolved_linear(c);
+  return o;
+}
+
 }  // namespace fastwake

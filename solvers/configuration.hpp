@@ -11,6 +11,8 @@
 #include "core/loads.hpp"
 #include "fmm/treecode.hpp"
 #include "solvers/linear.hpp"
+#include "solvers/steady.hpp"
+#include "solvers/unsteady.hpp"
 
 namespace fastwake {
 
@@ -57,6 +59,13 @@ LinearOptions resolved_linear(const CaseSpec& c);
 GmresOptions resolved_gmres(const CaseSpec& c);
 /// The fast evaluators' accuracy options ([solver.fmm]).
 TreecodeOptions tree_options(const CaseSpec& c);
+
+/// Every surface's frame chain (Configuration::frames) for the unsteady solver.
+std::vector<FrameChain> frame_chains(const Configuration& cfg);
+
+/// The solvers' options of a case, every default resolved.
+SteadyOptions steady_options(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref);
+UnsteadyOptions unsteady_options(const CaseSpec& c, const TimeSettings& time);
 
 /// What the fast evaluator `kind` derives from `o` (order, θ, leaf size, core ε).
 struct ResolvedTree {

@@ -31,13 +31,14 @@ void Progress::step(int n, double time, const StepCoefficients& k, int wake_node
   if (quiet_) return;
   const int steps = time_.steps;
   const auto now = std::chrono::steady_clock::now();
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  eta_.add(n, elapsed, wake_nodes);
   const int percent = steps > 0 ? 100 * n / steps : 100;
   const bool due = tty_ ? (now - last_print_ > std::chrono::milliseconds(250) || n == steps) : percent >= next_percent_;
   if (!due) return;
   last_print_ = now;
   next_percent_ = percent + 10;
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double eta = n > 0 ? elapsed / n * (steps - n) : 0.0;
+  const double eta = eta_.remaining(steps);
   std::string line = "step " + std::to_string(n) + "/" + std::to_string(steps);
   char buf[160];
   std::snprintf(buf, sizeof buf, "  t %.4g", time);

@@ -1,10 +1,12 @@
 #pragma once
 // The progress line on stderr: step, time, revolution, CT per rotor (CL without rotors), wake size
-// and ETA; redrawn in place on a terminal (at most every 250 ms), every 10 % otherwise.
+// and ETA (EtaModel: the cost of a step grows with the wake); redrawn in place on a terminal (at
+// most every 250 ms), every 10 % otherwise.
 #include <chrono>
 
 #include "solvers/coefficients.hpp"
 #include "solvers/configuration.hpp"
+#include "solvers/eta.hpp"
 
 namespace fastwake {
 
@@ -20,6 +22,7 @@ class Progress {
   bool quiet_, rotors_, tty_;
   std::chrono::steady_clock::time_point start_, last_print_;
   int next_percent_ = 0;
+  EtaModel eta_;
 };
 
 }  // namespace fastwake

@@ -36,14 +36,7 @@ nlohmann::json gmres_json(const GmresOptions& g, const LinearSummary& L) {
 class SteadySimulation final : public Simulation {
  public:
   SteadySimulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref)
-      : c_(c), cfg_(cfg), ref_(ref) {
-    opt_.placement = c.lattice;
-    opt_.kernel = c.kernel;
-    opt_.core_radius = c.core_radius;
-    opt_.evaluator = c.evaluator;
-    opt_.tree = tree_options(c);
-    opt_.wake_length = resolve_wake_length(c, cfg.surfaces, ref);
-    opt_.linear = resolved_linear(c);
+      : c_(c), cfg_(cfg), ref_(ref), opt_(steady_options(c, cfg, ref)) {
   }
   int last_step() const override { return 0; }
   void advance(int) override {
@@ -127,7 +120,7 @@ nlohmann::json SteadySimulation::summary(bool warn) const {
 class UnsteadySimulation final : public Simulation {
  public:
   UnsteadySimulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref, const TimeSettings& ts)
-      : c_(c), ts_(ts), solver_(cfg.surfaces, chains(cfg), c.freestream, options(c, ts), ref) {}
+      : c_(c), ts_(ts), solver_(cfg.surfaces, frame_chains(cfg), c.freestream, unsteady_options(c, ts), ref) {}
   int last_step() const override { return ts_.steps; }
   void advance(int n) override {
     if (n == 0) solver_.initialize();
@@ -144,30 +137,6 @@ class UnsteadySimulation final : public Simulation {
   nlohmann::json evaluator_summary() const override;
 
  private:
-  static std::vector<FrameChain> chains(const Configuration& cfg) {
-    std::vector<FrameChain> out;
-    for (const auto& f : cfg.frames) out.push_back(FrameChain{f});
-    return out;
-  }
-  static UnsteadyOptions options(const CaseSpec& c, const TimeSettings& ts) {
-    UnsteadyOptions o;
-    o.placement = c.lattice;
-    o.kernel = c.kernel;
-    o.rc_bound = c.core_radius;
-    o.rc_wake = c.wake_core_radius.value_or(c.core_radius);
-    o.core_growth = c.wake_core_growth_rate();
-    o.evaluator = c.evaluator;
-    o.tree = tree_options(c);
-    o.wake_tolerance = c.fmm_wake_tolerance.value_or(0.0);
-    o.verify_every = c.fmm_verify_every;
-    o.convection = c.convection;
-    o.dt = ts.dt;
-    o.root_vortex = c.root_vortex;
-    o.wake_start_step = c.wake_start_step;
-    o.max_wake_rows = c.wake_max_rows;
-    o.linear = resolved_linear(c);
-    return o;
-  }
 
   const CaseSpec& c_;
   TimeSettings ts_;

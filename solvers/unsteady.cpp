@@ -362,7 +362,12 @@ void UnsteadySolver::solve_and_load() {
   Gb.head(nb_) = G_;
   system_.segment_circulations(Gb, bound_gamma_);
   Points v_bound;
-  at_control_points->apply(bound_gamma_.data(), v_bound);
+  if (opt_.share_control_point_plan) {
+    at_control_points->apply(bound_gamma_.data(), v_bound);
+  } else {
+    std::copy(bound_gamma_.begin(), bound_gamma_.end(), segs_.gamma.begin());
+    evaluator_->induced_velocity(segs_, cps_, v_bound);
+  }
   Points rel = v_bound + v_wake - cp_velocity_;
   rel.colwise() += freestream_;
   const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;

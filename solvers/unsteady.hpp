@@ -49,6 +49,10 @@ struct UnsteadyOptions {
   int verify_samples = 256;
   /// lu (pinned on closed surfaces) or gmres, started each step from the previous solution.
   LinearOptions linear;
+  /// One evaluator plan of the control points for the right-hand side and the loads of a step
+  /// (false: two separate evaluations, as before the plan/apply split; bench/plan_reuse compares
+  /// them). The results are the same bits either way.
+  bool share_control_point_plan = true;
 };
 
 /// Frames from the outermost (e.g. an aircraft) to the innermost (the rotor hub) of one surface.

@@ -1,0 +1,69 @@
+// The progress line's time left (solvers/eta.hpp) on marches whose step cost grows with the wake
+// as c·N^α: the model must find α and sum the growing costs ahead, where a constant cost per step
+// is off several times (measured on the long-wake case: 5.8 min left at revolution 60 of 100 when
+// 18 were left).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solvers/eta.hpp"
+
+namespace fastwake {
+namespace {
+
+struct March {
+  double alpha, c, growth;  // step k costs c·N(k)^α with N(k) = growth·k nodes
+  double cost(int k) const { return c * std::pow(growth * k, alpha); }
+};
+
+// Records steps 1 … n of the march and returns (model's time left, true time left) to step `last`.
+std::pair<double, double> estimate(const March& m, int n, int last) {
+  EtaModel eta;
+  double t = 0;
+  eta.add(0, 0.0, 0.0);
+  for (int k = 1; k <= n; ++k) {
+    t += m.cost(k);
+    eta.add(k, t, m.growth * k);
+  }
+  double left = 0;
+  for (int k = n + 1; k <= last; ++k) left += m.cost(k);
+  return {eta.remaining(last), left};
+}
+
+TEST(Eta, FollowsACostThatGrowsLinearlyWithTheWake) {
+  const March m{1.0, 1e-4, 32.0};
+  const auto [model, truth] = estimate(m, 1200, 3600);
+  const double constant_rate = [&] {
+    double t = 0;
+    for (int k = 1; k <= 1200; ++k) t += m.cost(k);
+    return t / 1200 * 2400;
+  }();
+  EXPECT_NEAR(model / truth, 1.0, 0.05) << model << " s estimated, " << truth << " s left";
+  EXPECT_LT(constant_rate / truth, 0.3) << "the constant-rate estimate this replaces";
+}
+
+TEST(Eta, FindsTheExponentOfTheCost) {
+  for (double alpha : {0.0, 0.5, 1.0, 1.5, 2.0}) {
+    const March m{alpha, 1e-6, 10.0};
+    EtaModel eta;
+    double t = 0;
+    for (int k = 1; k <= 400; ++k) {
+      t += m.cost(k);
+      eta.add(k, t, m.growth * k);
+    }
+    EXPECT_NEAR(eta.exponent(), alpha, 0.05) << "alpha " << alpha;
+    const auto [model, truth] = estimate(m, 400, 1000);
+    EXPECT_NEAR(model / truth, 1.0, 0.1) << "alpha " << alpha << ": " << model << " s estimated, " << truth << " s left";
+  }
+}
+
+TEST(Eta, ConstantWakeIsAConstantRate) {
+  // A truncated wake (wake.max_rows) stops growing: the cost per step is constant again.
+  EtaModel eta;
+  for (int k = 0; k <= 100; ++k) eta.add(k, 0.5 * k, 5000.0);
+  EXPECT_NEAR(eta.remaining(300), 100.0, 1e-9);
+  EXPECT_EQ(eta.remaining(100), 0.0);
+}
+
+}  // namespace
+}  // namespace fastwake
