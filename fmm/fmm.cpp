@@ -434,9 +434,20 @@ void FmmPlan::near_field() {
   stats_.near_s = seconds_since(t0);
 }
 
+void FmmPlan::release_geometry() {
+  sources_tree_ = Octree();
+  targets_tree_ = Octree();
+  prepared_ = P2pSources();
+  std::vector<int>().swap(source_of_);
+  direct_plan_.reset();
+  num_targets_ = 0;
+  direct_ = false;
+}
+
 void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
   last_.build(segments, targets);
   last_.apply(segments.gamma.data(), out);
+  last_.release_geometry();
 }
 
 std::unique_ptr<EvaluationPlan> FmmEvaluator::plan(const Segments& segments, const Points& targets) {

@@ -130,6 +130,9 @@ class FmmPlan final : public EvaluationPlan {
   void apply(const double* gamma, Points& out) override;
   /// Build times and counts of build(), phase times and counts of the last apply().
   const FmmStats& stats() const { return stats_; }
+  /// Frees what only this geometry needs (trees, the segments in tree order, their kernel
+  /// quantities), keeping the expansions' buffers for the next build(). apply() then needs a new build().
+  void release_geometry();
 
  private:
   void upward_pass();
@@ -155,7 +158,9 @@ class FmmEvaluator final : public VelocityEvaluator {
   /// kernel: used for the near field; the far field is the singular law (as in the treecode).
   explicit FmmEvaluator(SegmentKernel kernel = {}, const TreecodeOptions& options = {});
   std::string_view name() const override { return "fmm"; }
-  /// A plan made and applied once (the evaluator keeps it, so its memory serves the next call).
+  /// A plan made and applied once. The evaluator keeps the plan's expansion buffers for the next
+  /// call and frees its trees, as a call did before plans (a long wake's tree in tree order, its
+  /// pieces and their kernel quantities are ~100 MB at 10⁵ segments split into 8·10⁵ pieces).
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
   std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets) override;
 
