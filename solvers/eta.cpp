@@ -7,37 +7,34 @@ namespace fastwake {
 
 void EtaModel::add(int step, double elapsed, double size) { points_.push_back({step, elapsed, size}); }
 
-namespace {
-
-// Mean cost per step and mean size over the recorded points (a, b] (indices into the history).
-struct Window {
-  double cost = 0, size = 0;
-  bool ok = false;
-};
-
-}  // namespace
-
 double EtaModel::exponent() const {
   const size_t n = points_.size();
   if (n < 9) return 0.0;
-  // Two windows of the last steps: k = a tenth of the march so far, at least 4 steps.
+  // Two windows of the last steps: k = a tenth of the march so far, at least 4 steps. Their
+  // medians of the cost per step, so that an occasional dear step (VTK output, the error watch)
+  // does not pass for growth.
   const size_t k = std::max<size_t>(4, (n - 1) / 10);
   if (n < 2 * k + 1) return 0.0;
-  auto window = [&](size_t a, size_t b) {
-    Window w;
-    const double steps = points_[b].step - points_[a].step;
-    if (steps <= 0) return w;
-    w.cost = (points_[b].elapsed - points_[a].elapsed) / steps;
-    double s = 0;
-    for (size_t i = a + 1; i <= b; ++i) s += points_[i].size;
-    w.size = s / static_cast<double>(b - a);
-    w.ok = w.cost > 0 && w.size > 0;
-    return w;
+  auto window = [&](size_t a, size_t b, double& cost, double& size) {
+    std::vector<double> per_step;
+    size = 0;
+    for (size_t i = a + 1; i <= b; ++i) {
+      const double steps = points_[i].step - points_[i - 1].step;
+      if (steps > 0) per_step.push_back((points_[i].elapsed - points_[i - 1].elapsed) / steps);
+      size += points_[i].size;
+    }
+    size /= static_cast<double>(b - a);
+    if (per_step.empty()) return false;
+    std::nth_element(per_step.begin(), per_step.begin() + static_cast<long>(per_step.size() / 2), per_step.end());
+    cost = per_step[per_step.size() / 2];
+    return cost > 0 && size > 0;
   };
-  const Window recent = window(n - 1 - k, n - 1), earlier = window(n - 1 - 2 * k, n - 1 - k);
-  if (!recent.ok || !earlier.ok || !(recent.size > 1.05 * earlier.size)) return 0.0;
+  double recent_cost = 0, recent_size = 0, earlier_cost = 0, earlier_size = 0;
+  if (!window(n - 1 - k, n - 1, recent_cost, recent_size) || !window(n - 1 - 2 * k, n - 1 - k, earlier_cost, earlier_size) ||
+      !(recent_size > 1.05 * earlier_size))
+    return 0.0;
   // Clamped: 0 (constant cost) to 2 (direct summation of the wake on itself).
-  return std::clamp(std::log(recent.cost / earlier.cost) / std::log(recent.size / earlier.size), 0.0, 2.0);
+  return std::clamp(std::log(recent_cost / earlier_cost) / std::log(recent_size / earlier_size), 0.0, 2.0);
 }
 
 double EtaModel::remaining(int last) const {

@@ -57,6 +57,26 @@ TEST(Eta, FindsTheExponentOfTheCost) {
   }
 }
 
+TEST(Eta, OccasionalDearStepsAreNotGrowth) {
+  // Every 180th step also writes VTK output (here ten steps' worth of time), and the progress line
+  // is printed at exactly those steps: the estimate must not read the spike as a growing cost.
+  const March m{1.0, 1e-4, 32.0};
+  EtaModel eta;
+  double t = 0;
+  double worst = 0;
+  for (int k = 1; k <= 3600; ++k) {
+    const bool output = k % 180 == 0;
+    t += m.cost(k) * (output ? 10.0 : 1.0);
+    eta.add(k, t, m.growth * k);
+    if (output && k >= 540 && k < 3600) {
+      double left = 0;
+      for (int j = k + 1; j <= 3600; ++j) left += m.cost(j) * (j % 180 == 0 ? 10.0 : 1.0);
+      worst = std::max(worst, std::abs(eta.remaining(3600) / left - 1));
+    }
+  }
+  EXPECT_LT(worst, 0.2) << "largest relative error of the time left, printed at the output steps";
+}
+
 TEST(Eta, ConstantWakeIsAConstantRate) {
   // A truncated wake (wake.max_rows) stops growing: the cost per step is constant again.
   EtaModel eta;
