@@ -45,6 +45,7 @@ bench: build
 	$(BUILD_DIR)/bench/operator_benchmark --benchmark_min_time=0.2
 	$(BUILD_DIR)/bench/plan_reuse --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 	$(BUILD_DIR)/bench/evaluator_sweep --sizes 1e3,1e4,1e5 --geometry rotor-wake --tolerance 1e-6 --repeats 5 --json $(BUILD_DIR)/sweep.json
+	bench/real_wakes.sh 25 540,900 $(BUILD_DIR)
 
 clean:
 	rm -rf build

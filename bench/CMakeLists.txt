@@ -16,4 +16,3 @@ target_link_libraries(closed_body PRIVATE fastwake_solvers nlohmann_json::nlohma
 
 add_executable(plan_reuse plan_reuse.cpp)
 target_link_libraries(plan_reuse PRIVATE fastwake_solvers benchmark::benchmark fastwake_warnings)
-target_compile_definitions(plan_reuse PRIVATE FASTWAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

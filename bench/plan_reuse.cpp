@@ -4,9 +4,6 @@
 // its trees again ("replan": the evaluator behind an adapter that offers no plan, which is what
 // every product did before the split). Both run in the same process on the same system, so their
 // ratio is measured on the same machine state; the two solutions are compared bit for bit.
-// And an unsteady march, cases/fuselage/rotor-over-fuselage.toml through the FMM: its control
-// points planned once per step for the right-hand side and the loads ("Shared") against two
-// separate evaluations ("Separate"); the loads compared bit for bit.
 //
 //   plan_reuse [--benchmark_repetitions=3]   (6·52² = 16,224 panels; the argument k: tolerance 10^−k,
 //                                             GMRES to the same tolerance, as a case's default would)
@@ -17,14 +14,12 @@
 #include <cstdio>
 #include <map>
 #include <cstdlib>
-#include <filesystem>
 #include <memory>
 
 #include "core/closed_body.hpp"
 #include "core/generators.hpp"
 #include "fmm/fmm.hpp"
 #include "solvers/circulation_solver.hpp"
-#include "solvers/configuration.hpp"
 #include "solvers/near_field.hpp"
 
 using namespace fastwake;
@@ -127,40 +122,8 @@ void run(benchmark::State& state, bool plan) {
 void BM_GmresFmmSphere_Plan(benchmark::State& state) { run(state, true); }
 void BM_GmresFmmSphere_Replan(benchmark::State& state) { run(state, false); }
 
-// Steps of the rotor over the fuselage with the FMM (660 control points: enough for trees).
-constexpr int kMarchSteps = 72;
-
-Eigen::VectorXd march(bool shared) {
-  const CaseSpec c = read_case(std::filesystem::path(FASTWAKE_SOURCE_DIR) / "cases/fuselage/rotor-over-fuselage.toml",
-                               {"solver.evaluator=fmm", "output.vtk=false"});
-  const Configuration cfg = build_configuration(c);
-  const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
-  UnsteadyOptions o = unsteady_options(c, resolve_time(c));
-  o.share_control_point_plan = shared;
-  UnsteadySolver solver(cfg.surfaces, frame_chains(cfg), c.freestream, o, ref);
-  solver.initialize();
-  for (int n = 1; n <= kMarchSteps; ++n) solver.advance();
-  return solver.panel_loads().dcp;
-}
-
-void run_march(benchmark::State& state, bool shared) {
-  static const Eigen::VectorXd reference = march(true);
-  Eigen::VectorXd dcp;
-  for (auto _ : state) dcp = march(shared);
-  if (dcp != reference) {
-    std::fprintf(stderr, "plan_reuse: the %s march's loads differ from the shared one's\n", shared ? "shared" : "separate");
-    std::exit(1);
-  }
-  state.counters["steps"] = kMarchSteps;
-}
-
-void BM_RotorOverFuselage_Shared(benchmark::State& state) { run_march(state, true); }
-void BM_RotorOverFuselage_Separate(benchmark::State& state) { run_march(state, false); }
-
 }  // namespace
 
-BENCHMARK(BM_RotorOverFuselage_Shared)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_RotorOverFuselage_Separate)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_GmresFmmSphere_Plan)->Arg(6)->Arg(3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_GmresFmmSphere_Replan)->Arg(6)->Arg(3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

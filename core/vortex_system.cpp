@@ -77,11 +77,13 @@ void VortexSystem::update_wake_nodes(const std::vector<WakeStrip>& wakes) {
       nodes.middleCols(wake_node_offset[s], wakes[s].nodes.cols()) = wakes[s].nodes;
 }
 
-void VortexSystem::segment_circulations(const Eigen::VectorXd& G, std::vector<double>& out) const {
-  out.resize(segments.size());
-  for (size_t i = 0; i < segments.size(); ++i) {
+void VortexSystem::fill_bound_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const {
+  const size_t n = segments.size() - static_cast<size_t>(num_wake_segments);
+  out.resize(n);
+  for (size_t i = 0; i < n; ++i) {
     const Segment& s = segments[i];
-    out[i] = (s.plus >= 0 ? G(s.plus) : 0.0) - (s.minus >= 0 ? G(s.minus) : 0.0);
+    const double g = (s.plus >= 0 ? G(s.plus) : 0.0) - (s.minus >= 0 ? G(s.minus) : 0.0);
+    out.set(i, nodes.col(s.a), nodes.col(s.b), g, cores.bound);
   }
 }
 

@@ -55,8 +55,9 @@ struct VortexSystem {
   /// SoA segments with net circulations G[plus] − G[minus] (G: one entry per global ring) and the
   /// core radii of `cores`.
   void fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const;
-  /// The net circulations G[plus] − G[minus] alone, one per segment (fill_segments()'s Γ).
-  void segment_circulations(const Eigen::VectorXd& G, std::vector<double>& out) const;
+  /// fill_segments() of the bound segments alone: the first segments.size() − num_wake_segments,
+  /// the lattices' edges (trailing edges included), listed before every wake segment.
+  void fill_bound_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const;
 };
 
 /// wakes[s] belongs to lattices[s]; a wake of width 0 means the surface sheds none.

@@ -338,18 +338,16 @@ void UnsteadySolver::solve_and_load() {
     ScopedTimer t(times_, "assemble");
     assemble_matrix();
   }
-  // The control points see every segment twice, with the same geometry: the wake's circulations
-  // alone (right-hand side), then the bound ones alone (loads). One plan serves both.
+  // The wake-induced velocity at the control points (right-hand side): every segment, the bound
+  // rings' circulations zero.
   Eigen::VectorXd Gw = Eigen::VectorXd::Zero(system_.num_rings);
   for (size_t s = 0; s < wakes_.size(); ++s)
     if (wakes_[s].num_rings() > 0) Gw.segment(system_.wake_offset[s], wakes_[s].num_rings()) = wakes_[s].gamma;
   Points v_wake;
-  std::unique_ptr<EvaluationPlan> at_control_points;
   {
     ScopedTimer t(times_, "assemble");
     system_.fill_segments(Gw, cores_, segs_);
-    at_control_points = evaluator_->plan(segs_, cps_);
-    at_control_points->apply(segs_.gamma.data(), v_wake);
+    evaluator_->induced_velocity(segs_, cps_, v_wake);
   }
   {
     ScopedTimer t(times_, "solve");
@@ -358,16 +356,14 @@ void UnsteadySolver::solve_and_load() {
   ScopedTimer t(times_, "loads");
   Eigen::VectorXd Gall = Gw;
   Gall.head(nb_) = G_;
+  // The bound-induced velocity (loads): only the segments of the bound lattices (the system lists
+  // them first, the trailing edges among them) carry a bound circulation; the wake's segments
+  // would add exact zeros.
   Eigen::VectorXd Gb = Eigen::VectorXd::Zero(system_.num_rings);
   Gb.head(nb_) = G_;
-  system_.segment_circulations(Gb, bound_gamma_);
+  system_.fill_bound_segments(Gb, cores_, bound_segs_);
   Points v_bound;
-  if (opt_.share_control_point_plan) {
-    at_control_points->apply(bound_gamma_.data(), v_bound);
-  } else {
-    std::copy(bound_gamma_.begin(), bound_gamma_.end(), segs_.gamma.begin());
-    evaluator_->induced_velocity(segs_, cps_, v_bound);
-  }
+  evaluator_->induced_velocity(bound_segs_, cps_, v_bound);
   Points rel = v_bound + v_wake - cp_velocity_;
   rel.colwise() += freestream_;
   const Eigen::VectorXd dGdt = (G_ - G_prev_) / opt_.dt;

@@ -49,10 +49,7 @@ struct UnsteadyOptions {
   int verify_samples = 256;
   /// lu (pinned on closed surfaces) or gmres, started each step from the previous solution.
   LinearOptions linear;
-  /// One evaluator plan of the control points for the right-hand side and the loads of a step
-  /// (false: two separate evaluations, as before the plan/apply split; bench/plan_reuse compares
-  /// them). The results are the same bits either way.
-  bool share_control_point_plan = true;
+
 };
 
 /// Frames from the outermost (e.g. an aircraft) to the innermost (the rotor hub) of one surface.
@@ -161,7 +158,7 @@ class UnsteadySolver {
   int verifications_ = 0;
   PhaseTimes times_;
   Segments segs_;
-  std::vector<double> bound_gamma_;
+  Segments bound_segs_;  ///< the bound lattices' segments (the loads' bound-induced velocity)
 };
 
 }  // namespace fastwake
