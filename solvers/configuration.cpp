@@ -65,8 +65,6 @@ Configuration build_configuration(const CaseSpec& c) {
   return cfg;
 }
 
-std::vector<Surface> build_surfaces(const CaseSpec& c) { return build_configuration(c).surfaces; }
-
 ReferenceValues resolve_reference(const CaseSpec& c, const std::vector<Surface>& surfaces) {
   ReferenceValues ref;
   ref.density = c.density;

@@ -37,7 +37,6 @@ struct Configuration {
 };
 
 Configuration build_configuration(const CaseSpec& c);
-std::vector<Surface> build_surfaces(const CaseSpec& c);
 
 /// Reference values: rotor cases take the first rotor's tip speed, disc area and radius; others
 /// |V∞|, the lifting surfaces' area and the first surface's chord; reference.* overrides each.

@@ -10,11 +10,13 @@ void EtaModel::add(int step, double elapsed, double size) { points_.push_back({s
 double EtaModel::exponent() const {
   const size_t n = points_.size();
   if (n < 9) return 0.0;
-  // Two windows of the last steps: k = a tenth of the march so far, at least 4 steps. Their
-  // medians of the cost per step, so that an occasional dear step (VTK output, the error watch)
-  // does not pass for growth.
+  // Two windows of k steps (a tenth of the march so far, at least 4): the last ones, and the ones
+  // around the middle of the march, where the wake was about half its size, so that the noise of
+  // the step times moves α little. Their medians of the cost per step, so that an occasional dear
+  // step (VTK output, the error watch) does not pass for growth.
   const size_t k = std::max<size_t>(4, (n - 1) / 10);
   if (n < 2 * k + 1) return 0.0;
+  const size_t middle_end = std::max(k, std::min(n - 1 - k, (n - 1) / 2 + k / 2));
   auto window = [&](size_t a, size_t b, double& cost, double& size) {
     std::vector<double> per_step;
     size = 0;
@@ -30,7 +32,7 @@ double EtaModel::exponent() const {
     return cost > 0 && size > 0;
   };
   double recent_cost = 0, recent_size = 0, earlier_cost = 0, earlier_size = 0;
-  if (!window(n - 1 - k, n - 1, recent_cost, recent_size) || !window(n - 1 - 2 * k, n - 1 - k, earlier_cost, earlier_size) ||
+  if (!window(n - 1 - k, n - 1, recent_cost, recent_size) || !window(middle_end - k, middle_end, earlier_cost, earlier_size) ||
       !(recent_size > 1.05 * earlier_size))
     return 0.0;
   // Clamped: 0 (constant cost) to 2 (direct summation of the wake on itself).

@@ -1,8 +1,8 @@
 #pragma once
 // The estimated time left of a time march whose steps get dearer as the wake grows. The cost of a
-// step is modelled as c·N^α in the wake size N, with c and α fitted to the recent steps (two
-// consecutive windows of the last steps give α; the last window gives c), and N extrapolated at
-// the wake's recent growth per step. A constant cost per step (α = 0) underestimates a
+// step is modelled as c·N^α in the wake size N, with c and α fitted to the steps so far (the
+// median step costs of the last tenth of the steps and of a tenth around the middle give α; the
+// last tenth gives c), and N extrapolated at the wake's recent growth per step. A constant cost per step (α = 0) underestimates a
 // growing-wake run several times over: the wake at the end of a run is many times the wake in its
 // middle.
 #include <vector>

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "solvers/eta.hpp"
 
@@ -75,6 +77,36 @@ TEST(Eta, OccasionalDearStepsAreNotGrowth) {
     }
   }
   EXPECT_LT(worst, 0.2) << "largest relative error of the time left, printed at the output steps";
+}
+
+TEST(Eta, NoisyStepTimesStillGiveTheTimeLeft) {
+  // A shared machine: the step times run slow or fast by up to 25 % for stretches of 50–300 steps
+  // (seeded). No estimate can know the load ahead, so the time left is off by about the load's
+  // swing; but an exponent fitted to two neighbouring windows swings it far more over a long
+  // horizon (3,600 steps): 0.83 relative at worst here, against 0.39 with the middle window.
+  std::mt19937 rng(20261221u);
+  std::uniform_real_distribution<double> load(0.8, 1.25);
+  std::uniform_int_distribution<int> stretch(50, 300);
+  const March m{1.1, 1e-5, 32.0};
+  std::vector<double> cost(3601, 0.0);
+  double factor = 1.0;
+  for (int k = 1, next = 0; k <= 3600; ++k) {
+    if (k >= next) factor = load(rng), next = k + stretch(rng);
+    cost[static_cast<size_t>(k)] = m.cost(k) * factor;
+  }
+  EtaModel eta;
+  double t = 0, worst = 0;
+  eta.add(0, 0.0, 0.0);
+  for (int k = 1; k < 3600; ++k) {
+    t += cost[static_cast<size_t>(k)];
+    eta.add(k, t, m.growth * k);
+    if (k % 360 == 0 && k >= 720) {
+      double left = 0;
+      for (int j = k + 1; j <= 3600; ++j) left += cost[static_cast<size_t>(j)];
+      worst = std::max(worst, std::abs(eta.remaining(3600) / left - 1));
+    }
+  }
+  EXPECT_LT(worst, 0.45) << "largest relative error of the time left from 20 % of the march on";
 }
 
 TEST(Eta, ConstantWakeIsAConstantRate) {
