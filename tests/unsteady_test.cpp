@@ -155,6 +155,43 @@ TEST(Unsteady, ShedRowsCarryThePreviousTrailingEdgeCirculationAndKelvinHolds) {
   EXPECT_GT(total_vorticity(sys, gather_circulations(sys, {u.bound_circulation(0)}, wakes)), 1e-3);
 }
 
+// The loads' bound-induced velocity sums VortexSystem::fill_bound_segments(): the system must list
+// every segment with a bound ring on either side before every wake segment, and those alone must
+// give the bound lattice's whole velocity (the wake's segments carry exactly zero then).
+TEST(Unsteady, BoundSegmentsComeFirstAndCarryTheWholeBoundVelocity) {
+  UnsteadyOptions o;
+  o.dt = 0.1;
+  o.free_wake = false;
+  ReferenceValues ref = wing_ref();
+  ref.velocity = 1.0;
+  FrameMotion flight;
+  flight.velocity = Vec3(-1, 0, 0);
+  UnsteadySolver u({make_flat_plate(kp_wing(), "w", "w")}, {FrameChain{{flight}}}, Vec3::Zero(), o, ref);
+  u.initialize();
+  for (int n = 0; n < 5; ++n) u.advance();
+  std::vector<Lattice> lats{u.lattice(0)};
+  std::vector<WakeStrip> wakes{u.wake(0)};
+  const VortexSystem sys = build_vortex_system(lats, wakes);
+  const size_t bound = sys.segments.size() - static_cast<size_t>(sys.num_wake_segments);
+  ASSERT_GT(sys.num_wake_segments, 0);
+  for (size_t i = 0; i < sys.segments.size(); ++i) {
+    const auto& e = sys.segments[i];
+    EXPECT_EQ(sys.is_bound(e.plus) || sys.is_bound(e.minus), i < bound) << "segment " << i;
+  }
+  Eigen::VectorXd Gb = Eigen::VectorXd::Zero(sys.num_rings);
+  Gb.head(sys.num_bound_rings) = u.bound_circulation(0);
+  const CoreRadii cores{0.0, 0.0, 0.0, o.dt};
+  Segments all, only;
+  sys.fill_segments(Gb, cores, all);
+  sys.fill_bound_segments(Gb, cores, only);
+  ASSERT_EQ(only.size(), bound);
+  Points u_all, u_only;
+  const Points& x = lats[0].control_points;
+  DirectEvaluator(SegmentKernel{CoreModel::Vatistas, 2}).induced_velocity(all, x, u_all);
+  DirectEvaluator(SegmentKernel{CoreModel::Vatistas, 2}).induced_velocity(only, x, u_only);
+  EXPECT_TRUE(u_all == u_only) << "largest difference " << (u_all - u_only).cwiseAbs().maxCoeff();
+}
+
 // Wake ages and core growth: a wing flying at −V through still air with a prescribed wake leaves
 // every wake node where the trailing edge was when it was shed, so a wake segment's age in steps is its
 // midpoint's distance behind the trailing edge over |V|·dt, found here from the geometry alone. The
