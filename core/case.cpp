@@ -497,8 +497,7 @@ void read_rotor(Reader& r, const toml::table& t, RotorSpec& s) {
 void read_sphere(Reader& r, const toml::table& t, SphereParams& p) {
   p.radius = r.number("radius", 1.0, positive, "a positive length");
   p.center = r.vec3("center", Vec3::Zero());
-  p.mesh = r.choice("mesh", "lat-long", {"lat-long", "cube-sphere"}) == "lat-long" ? SphereMesh::LatLong
-                                                                                   : SphereMesh::CubeSphere;
+  p.mesh = r.choice("mesh", SphereMesh::LatLong);
   const char* other = p.mesh == SphereMesh::LatLong ? "latitude_panels and longitude_panels" : "cube_divisions";
   for (const char* k : {"latitude_panels", "longitude_panels", "cube_divisions"}) {
     const bool latlong_key = std::string_view(k) != "cube_divisions";
@@ -511,12 +510,6 @@ void read_sphere(Reader& r, const toml::table& t, SphereParams& p) {
   p.cube_divisions = static_cast<int>(r.integer("cube_divisions", 18, 1, 2000));
 }
 
-BodyEnd read_body_end(Reader& r, std::string_view key, BodyEnd def) {
-  static const char* names[] = {"elliptic", "ogive", "cone"};
-  const std::string v = r.choice(key, names[static_cast<int>(def)], {"elliptic", "ogive", "cone"});
-  return v == "elliptic" ? BodyEnd::Elliptic : v == "ogive" ? BodyEnd::Ogive : BodyEnd::Cone;
-}
-
 void read_fuselage(Reader& r, const toml::table& t, FuselageParams& p) {
   p.length = r.number("length", std::nullopt, positive, "a positive length");
   p.max_diameter = r.number("max_diameter", std::nullopt, positive, "a positive length");
@@ -526,8 +519,8 @@ void read_fuselage(Reader& r, const toml::table& t, FuselageParams& p) {
     r.fail(t.get("tail_length") ? t.get("tail_length") : t.get("nose_length"), t.get("tail_length") ? "tail_length" : "nose_length",
            "nose_length + tail_length (" + std::to_string(p.nose_length + p.tail_length) + ") exceed the length (" +
                std::to_string(p.length) + ")");
-  p.nose = read_body_end(r, "nose_shape", BodyEnd::Elliptic);
-  p.tail = read_body_end(r, "tail_shape", BodyEnd::Ogive);
+  p.nose = r.choice("nose_shape", BodyEnd::Elliptic);
+  p.tail = r.choice("tail_shape", BodyEnd::Ogive);
   p.height_ratio = r.number("height_ratio", 1.0, [](double v) { return v > 0 && v <= 100; }, "a ratio in (0, 100]");
   p.axial_panels = static_cast<int>(r.integer("axial_panels", 40, 2, 100000));
   p.circumferential_panels = static_cast<int>(r.integer("circumferential_panels", 24, 3, 100000));

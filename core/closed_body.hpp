@@ -9,6 +9,7 @@
 // (thesis §4.4) and the exterior tangential velocity is −∇G.
 #include <string>
 
+#include "core/options.hpp"
 #include "core/surface.hpp"
 
 namespace fastwake {
@@ -36,6 +37,17 @@ struct SphereParams {
 Surface make_sphere(const SphereParams& p, std::string name, std::string group);
 
 enum class BodyEnd { Elliptic, Ogive, Cone };
+
+template <>
+struct EnumNames<SphereMesh> {
+  static constexpr std::array<std::pair<SphereMesh, std::string_view>, 2> table{
+      {{SphereMesh::LatLong, "lat-long"}, {SphereMesh::CubeSphere, "cube-sphere"}}};
+};
+template <>
+struct EnumNames<BodyEnd> {
+  static constexpr std::array<std::pair<BodyEnd, std::string_view>, 3> table{
+      {{BodyEnd::Elliptic, "elliptic"}, {BodyEnd::Ogive, "ogive"}, {BodyEnd::Cone, "cone"}}};
+};
 
 /// A body of revolution along +x (optionally with elliptical cross-sections): the nose tip at
 /// `origin`, the tail tip at origin + length·x̂. Radius r(x): the nose over its first

@@ -5,7 +5,8 @@
 // once for all layers.
 //
 // Adding a choice: one enumerator here, one row in its name table (the spelling of the case file
-// and of summary.json), one row in docs/case-file.md.
+// and of summary.json), one row in docs/case-file.md. An enum of one unit's own parameters keeps
+// its table beside it (SphereMesh and BodyEnd in core/closed_body.hpp).
 #include <array>
 #include <optional>
 #include <string>

@@ -77,23 +77,27 @@ void VortexSystem::update_wake_nodes(const std::vector<WakeStrip>& wakes) {
       nodes.middleCols(wake_node_offset[s], wakes[s].nodes.cols()) = wakes[s].nodes;
 }
 
-void VortexSystem::fill_bound_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const {
-  const size_t n = segments.size() - static_cast<size_t>(num_wake_segments);
-  out.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Segment& s = segments[i];
+namespace {
+
+// fill_segments() of the first `count` segments of sys.
+void fill_first(const VortexSystem& sys, size_t count, const Eigen::VectorXd& G, const CoreRadii& cores,
+                Segments& out) {
+  out.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    const VortexSystem::Segment& s = sys.segments[i];
     const double g = (s.plus >= 0 ? G(s.plus) : 0.0) - (s.minus >= 0 ? G(s.minus) : 0.0);
-    out.set(i, nodes.col(s.a), nodes.col(s.b), g, cores.bound);
+    out.set(i, sys.nodes.col(s.a), sys.nodes.col(s.b), g, sys.is_bound(s.plus) ? cores.bound : cores.wake_at(s.age));
   }
 }
 
+}  // namespace
+
 void VortexSystem::fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const {
-  out.resize(segments.size());
-  for (size_t i = 0; i < segments.size(); ++i) {
-    const Segment& s = segments[i];
-    const double g = (s.plus >= 0 ? G(s.plus) : 0.0) - (s.minus >= 0 ? G(s.minus) : 0.0);
-    out.set(i, nodes.col(s.a), nodes.col(s.b), g, is_bound(s.plus) ? cores.bound : cores.wake_at(s.age));
-  }
+  fill_first(*this, segments.size(), G, cores, out);
+}
+
+void VortexSystem::fill_bound_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const {
+  fill_first(*this, segments.size() - static_cast<size_t>(num_wake_segments), G, cores, out);
 }
 
 Eigen::VectorXd gather_circulations(const VortexSystem& sys, const std::vector<Eigen::VectorXd>& bound,

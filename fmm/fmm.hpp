@@ -66,7 +66,8 @@ struct InteractionLists {
 
 /// What the last induced_velocity call did (phase wall times and counts).
 struct FmmStats {
-  /// near_s: the near lists and the leaf lists' walks (their P2P and M2P together).
+  /// near_s: the near lists and the leaf lists' walks (their P2P and M2P together), and the P2P
+  /// kernel's per-segment quantities, made anew for each apply() (they carry Γ).
   double build_s = 0, lists_s = 0, p2m_s = 0, m2m_s = 0, m2l_s = 0, l2l_s = 0, l2p_s = 0, near_s = 0;
   long source_cells = 0, target_cells = 0, levels = 0;
   long m2l = 0;         ///< M2L operations (source cell → target cell)

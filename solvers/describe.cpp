@@ -42,10 +42,9 @@ void describe_surface(std::ostream& os, const SurfaceSpec& s) {
     }
     case Generator::Fuselage: {
       const FuselageParams& p = s.fuselage;
-      static const char* ends[] = {"elliptic", "ogive", "cone"};
       os << "  closed surface " << head << "fuselage, length " << p.length << ", max diameter " << p.max_diameter
-         << ", nose " << ends[static_cast<int>(p.nose)] << " " << p.nose_length << ", tail "
-         << ends[static_cast<int>(p.tail)] << " " << p.tail_length << ", height ratio " << p.height_ratio << ", "
+         << ", nose " << to_string(p.nose) << " " << p.nose_length << ", tail " << to_string(p.tail)
+         << " " << p.tail_length << ", height ratio " << p.height_ratio << ", "
          << p.axial_panels << " x " << p.circumferential_panels << " panels, no wake\n";
       return;
     }

@@ -155,6 +155,16 @@ TEST(Unsteady, ShedRowsCarryThePreviousTrailingEdgeCirculationAndKelvinHolds) {
   EXPECT_GT(total_vorticity(sys, gather_circulations(sys, {u.bound_circulation(0)}, wakes)), 1e-3);
 }
 
+// The Katz–Plotkin wing flying at kFlightSpeed along −x through still air (V_ref = 1), with the options `o`.
+constexpr double kFlightSpeed = 1.0;
+UnsteadySolver wing_flying_through_still_air(const UnsteadyOptions& o) {
+  ReferenceValues ref = wing_ref();
+  ref.velocity = kFlightSpeed;
+  FrameMotion flight;
+  flight.velocity = Vec3(-kFlightSpeed, 0, 0);
+  return UnsteadySolver({make_flat_plate(kp_wing(), "w", "w")}, {FrameChain{{flight}}}, Vec3::Zero(), o, ref);
+}
+
 // The loads' bound-induced velocity sums VortexSystem::fill_bound_segments(): the system must list
 // every segment with a bound ring on either side before every wake segment, and those alone must
 // give the bound lattice's whole velocity (the wake's segments carry exactly zero then).
@@ -162,11 +172,7 @@ TEST(Unsteady, BoundSegmentsComeFirstAndCarryTheWholeBoundVelocity) {
   UnsteadyOptions o;
   o.dt = 0.1;
   o.free_wake = false;
-  ReferenceValues ref = wing_ref();
-  ref.velocity = 1.0;
-  FrameMotion flight;
-  flight.velocity = Vec3(-1, 0, 0);
-  UnsteadySolver u({make_flat_plate(kp_wing(), "w", "w")}, {FrameChain{{flight}}}, Vec3::Zero(), o, ref);
+  UnsteadySolver u = wing_flying_through_still_air(o);
   u.initialize();
   for (int n = 0; n < 5; ++n) u.advance();
   std::vector<Lattice> lats{u.lattice(0)};
@@ -204,11 +210,7 @@ TEST(Unsteady, WakeSegmentAgesFollowTheirDistanceBehindTheTrailingEdge) {
   o.rc_bound = 0.02;
   o.rc_wake = 0.01;
   o.core_growth = 0.004;
-  ReferenceValues ref = wing_ref();
-  ref.velocity = 1.0;
-  FrameMotion flight;
-  flight.velocity = Vec3(-1, 0, 0);
-  UnsteadySolver u({make_flat_plate(kp_wing(), "w", "w")}, {FrameChain{{flight}}}, Vec3::Zero(), o, ref);
+  UnsteadySolver u = wing_flying_through_still_air(o);
   u.initialize();
   const int steps = 6;
   for (int n = 0; n < steps; ++n) u.advance();
@@ -229,7 +231,7 @@ TEST(Unsteady, WakeSegmentAgesFollowTheirDistanceBehindTheTrailingEdge) {
     }
     ++wake;
     const double mid_x = 0.5 * (sys.nodes(0, e.a) + sys.nodes(0, e.b));
-    const double age = (mid_x - te_x) / (flight.velocity.norm() * o.dt);
+    const double age = (mid_x - te_x) / (kFlightSpeed * o.dt);
     EXPECT_NEAR(e.age, age, 1e-9) << "segment " << i;
     EXPECT_NEAR(segs.rc[i], std::sqrt(o.rc_wake * o.rc_wake + o.core_growth * age * o.dt), 1e-12);
     oldest = std::max(oldest, e.age);
