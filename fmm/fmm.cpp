@@ -14,6 +14,7 @@ FmmParameters fmm_parameters(const TreecodeOptions& o) {
   if (const std::string why = o.validate(); !why.empty()) throw std::invalid_argument("fmm: " + why);
   FmmParameters p;
   p.core_epsilon = o.core_fraction * o.tolerance;
+  p.tolerance = o.tolerance;
   // Measured (tests/fmm_test.cpp, docs/performance.md): relative L2 error ≈ C·θ^(p+1) with the pair
   // criterion (r_T + r_S)/R < θ; see fmm/README.md for the table behind these choices.
   const double tol = o.tolerance;
@@ -57,7 +58,8 @@ double fmm_work(const FmmStats& st, int order, long segments) {
 
 void build_interaction_lists(const Octree& T, const Octree& S, const FmmParameters& prm, const SegmentKernel& kernel,
                              InteractionLists& lists) {
-  const double core = core_distance_factor(kernel, prm.core_epsilon);
+  const Acceptance mac{prm.theta, core_distance_factor(kernel, prm.core_epsilon), prm.min_far_size,
+                       cut_core_factor(kernel, prm.tolerance)};
   // A source cell this small is not split against a larger target cell: its children would be too
   // small for multipoles, so the target side is refined instead, down to the per-block walks.
   const int split_min = prm.split_factor * prm.min_far_size;
@@ -70,7 +72,7 @@ void build_interaction_lists(const Octree& T, const Octree& S, const FmmParamete
     const OctreeCell& cs = S.cell(s);
     const double R = (ct.centre - cs.centre).norm();
     const double gap = R - ct.radius - cs.radius;  // ≤ the distance from any target of T to any segment of S
-    const bool accepted = ct.radius + cs.radius < prm.theta * R && gap > core * cs.rc_max;
+    const bool accepted = ct.radius + cs.radius < prm.theta * R && gap > mac.core_reach(cs);
     if (ct.is_leaf() && (!accepted || ct.size() <= 2 * kTargetBlock)) {
       leaf.emplace_back(t, s);
     } else if (accepted) {
@@ -159,7 +161,7 @@ void FmmPlan::build(const Segments& segments, const Points& targets) {
 
   // Trees and lists; every tree-order segment (a piece of a cut one too) knows where its Γ comes from.
   auto t0 = Clock::now();
-  sources_tree_ = source_tree(segments, prm.leaf_size, prm.segment_split, &stats_.split_pieces, &source_of_);
+  build_source_tree(sources_tree_, segments, prm.leaf_size, prm.segment_split, &stats_.split_pieces, &source_of_);
   targets_tree_ = Octree(targets, prm.target_leaf_size);
   const Octree& S = sources_tree_;
   const Octree& T = targets_tree_;
@@ -384,7 +386,8 @@ void FmmPlan::near_field() {
   const P2pSources& sources = prepared_;
   // Near lists of the leaf and its ancestors (P2P), then the leaf's treecode walks, per target block.
   const auto t0 = Clock::now();
-  const Acceptance mac{prm.theta, core_distance_factor(kernel, prm.core_epsilon), prm.min_far_size};
+  const Acceptance mac{prm.theta, core_distance_factor(kernel, prm.core_epsilon), prm.min_far_size,
+                       cut_core_factor(kernel, prm.tolerance)};
   const double far_bound = VelocityVisitor::far_bound_for(prm.theta, expansion.order());
   long m2p_count = 0, near_pairs = 0, far_terms = 0;
 #pragma omp parallel reduction(+ : m2p_count, near_pairs, far_terms)
@@ -412,7 +415,7 @@ void FmmPlan::near_field() {
                             lo = lo.cwiseMin(x);
                             hi = hi.cwiseMax(x);
                           }
-                          TargetSphere sphere{0.5 * (lo + hi), 0.0};
+                          TargetSphere sphere{0.5 * (lo + hi), 0.0, tx, ty, tz};
                           for (int i = 0; i < kTargetBlock; ++i)
                             sphere.radius = std::max(sphere.radius, (Vec3(tx[i], ty[i], tz[i]) - sphere.centre).norm());
                           vis.sphere = &sphere;

@@ -47,6 +47,7 @@ struct FmmParameters {
   int leaf_size = 0;         ///< most segments per source leaf
   int target_leaf_size = 0;  ///< most targets per target leaf
   double core_epsilon = 0;
+  double tolerance = 0;      ///< the requested tolerance (the cut pieces' core rule, cut_core_factor())
   int min_far_size = 0;      ///< smallest source cell taken as a multipole
   int split_factor = 16;     ///< source cells below split_factor · min_far_size segments are not split
   double segment_split = 0;  ///< TreecodeOptions::segment_split

@@ -75,13 +75,13 @@ void radix_sort(Keyed* a, Keyed* tmp, size_t n) {
   if (from != a) std::copy(from, from + n, a);
 }
 
-// (key, index) pairs in increasing order. The order is total, so the result does not depend on the
-// thread count: chunks are sorted in parallel (radix_sort), then merged pairwise (keys and indices
-// side by side, so the sort reads no other array).
-std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
-  const size_t n = keys.size();
-  std::vector<Keyed> a(n), merged(n);
-  for (size_t i = 0; i < n; ++i) a[i] = {keys[i], static_cast<int>(i)};
+// Sorts the (key, index) pairs of `a` into increasing order, `tmp` as scratch (resized to a's
+// size). The order is total, so the result does not depend on the thread count: chunks are sorted
+// in parallel (radix_sort), then merged pairwise (keys and indices side by side, so the sort reads
+// no other array).
+void sort_keyed(std::vector<Keyed>& a, std::vector<Keyed>& tmp) {
+  const size_t n = a.size();
+  tmp.resize(n);
   int parts = 1;
 #ifdef _OPENMP
   if (n >= (size_t{1} << 15)) parts = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(n >> 14)));
@@ -92,14 +92,20 @@ std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
 #pragma omp parallel for schedule(static) if (parts > 1)
   for (int k = 0; k < parts; ++k) {
     const size_t b = bound[static_cast<size_t>(k)], e = bound[static_cast<size_t>(k) + 1];
-    radix_sort(a.data() + b, merged.data() + b, e - b);
+    radix_sort(a.data() + b, tmp.data() + b, e - b);
   }
   for (int width = 1; width < parts; width *= 2) {
-    auto out = [&](int k) { return merged.begin() + (at(k) - a.begin()); };
+    auto out = [&](int k) { return tmp.begin() + (at(k) - a.begin()); };
 #pragma omp parallel for schedule(static)
     for (int k = 0; k < parts; k += 2 * width) std::merge(at(k), at(k + width), at(k + width), at(k + 2 * width), out(k));
-    a.swap(merged);
+    a.swap(tmp);
   }
+}
+
+std::vector<Keyed> sort_by_key(const std::vector<uint64_t>& keys) {
+  std::vector<Keyed> a(keys.size()), tmp;
+  for (size_t i = 0; i < keys.size(); ++i) a[i] = {keys[i], static_cast<int>(i)};
+  sort_keyed(a, tmp);
   return a;
 }
 
@@ -125,6 +131,11 @@ std::vector<Keyed> sorted_midpoint_keys(const Segments& s, Points& mid) {
 int octant_end(const uint64_t* keys, int b, int e, int shift) {
   const uint64_t oct = keys[b] >> shift;
   return static_cast<int>(std::partition_point(keys + b, keys + e, [&](uint64_t k) { return k >> shift == oct; }) - keys);
+}
+int octant_end(const Keyed* keys, int b, int e, int shift) {
+  const uint64_t oct = keys[b].key >> shift;
+  return static_cast<int>(
+      std::partition_point(keys + b, keys + e, [&](const Keyed& k) { return k.key >> shift == oct; }) - keys);
 }
 
 Segments point_segments(const Points& p) {
@@ -161,30 +172,84 @@ std::vector<int> morton_order(const Points& points) {
   return order;
 }
 
-Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
+Octree::Octree(const Segments& s, int leaf_size) { build(s, leaf_size); }
+
+void Octree::build(const Segments& s, int leaf_size, const std::vector<size_t>* pieces, std::vector<int>* source) {
   if (leaf_size < 1) throw std::invalid_argument("Octree: leaf_size must be at least 1");
-  const size_t n = s.size();
+  if (pieces && (pieces->size() != s.size() + 1 || pieces->front() != 0))
+    throw std::invalid_argument("Octree: pieces must hold segments + 1 offsets from 0");
+  leaf_size_ = leaf_size;
+  cells_.clear();
+  level_begin_.clear();
+  const size_t n = pieces ? pieces->back() : s.size();
+  if (source) source->resize(n);
   if (n == 0) {
+    order_.clear();
+    sorted_.resize(0);
     level_begin_ = {0};
     return;
   }
+  // Piece k: its segment and end points, those split_long_segments writes (bit for bit), so a
+  // tree over cut pieces needs no copy of them besides the one in tree order.
+  std::vector<int> segment_of;
+  if (pieces) {
+    segment_of.resize(n);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < s.size(); ++i)
+      for (size_t k = (*pieces)[i]; k < (*pieces)[i + 1]; ++k) segment_of[k] = static_cast<int>(i);
+  }
+  auto piece = [&](size_t k, Vec3& p, Vec3& q) {
+    const size_t i = pieces ? static_cast<size_t>(segment_of[k]) : k;
+    const Vec3 a(s.ax[i], s.ay[i], s.az[i]), b(s.bx[i], s.by[i], s.bz[i]);
+    if (!pieces) {
+      p = a;
+      q = b;
+      return i;
+    }
+    const int m = static_cast<int>((*pieces)[i + 1] - (*pieces)[i]), j = static_cast<int>(k - (*pieces)[i]);
+    p = j == 0 ? a : a + (b - a) * (static_cast<double>(j) / m);
+    q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
+    return i;
+  };
+  auto midpoint = [&](size_t k) {
+    Vec3 p, q;
+    piece(k, p, q);
+    return Vec3(0.5 * Vec3(p.x() + q.x(), p.y() + q.y(), p.z() + q.z()));
+  };
 
-  Points mid;
-  const std::vector<Keyed> sorted = sorted_midpoint_keys(s, mid);
+  // Morton keys of the midpoints within their bounding cube (as bounding_cube() makes it).
+  double lo_x = INFINITY, lo_y = INFINITY, lo_z = INFINITY, hi_x = -INFINITY, hi_y = -INFINITY, hi_z = -INFINITY;
+#pragma omp parallel for schedule(static) reduction(min : lo_x, lo_y, lo_z) reduction(max : hi_x, hi_y, hi_z)
+  for (size_t k = 0; k < n; ++k) {
+    const Vec3 m = midpoint(k);
+    lo_x = std::min(lo_x, m.x()); lo_y = std::min(lo_y, m.y()); lo_z = std::min(lo_z, m.z());
+    hi_x = std::max(hi_x, m.x()); hi_y = std::max(hi_y, m.y()); hi_z = std::max(hi_z, m.z());
+  }
+  const Vec3 lo(lo_x, lo_y, lo_z);
+  double side = (Vec3(hi_x, hi_y, hi_z) - lo).maxCoeff();
+  if (!(side > 0)) side = 1;
+  side *= 1.0 + 1e-12;
+  std::vector<Keyed> keyed(n);
+  {
+    std::vector<Keyed> scratch;
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < n; ++k) keyed[k] = {morton_key(midpoint(k), lo, side), static_cast<int>(k)};
+    sort_keyed(keyed, scratch);
+  }
 
   order_.resize(n);
   sorted_.resize(n);
-  std::vector<uint64_t> sorted_keys(n);
+  std::vector<unsigned char> cut(pieces ? n : 0);  // per tree-order piece: cut from a longer segment
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    const auto j = static_cast<size_t>(sorted[i].index);
-    order_[i] = sorted[i].index;
-    sorted_keys[i] = sorted[i].key;
-    sorted_.ax[i] = s.ax[j]; sorted_.ay[i] = s.ay[j]; sorted_.az[i] = s.az[j];
-    sorted_.bx[i] = s.bx[j]; sorted_.by[i] = s.by[j]; sorted_.bz[i] = s.bz[j];
-    sorted_.gamma[i] = s.gamma[j]; sorted_.rc[i] = s.rc[j];
+    const auto k = static_cast<size_t>(keyed[i].index);
+    order_[i] = keyed[i].index;
+    Vec3 p, q;
+    const size_t j = piece(k, p, q);
+    sorted_.set(i, p, q, s.gamma[j], s.rc[j]);
+    if (source) (*source)[i] = static_cast<int>(j);
+    if (pieces) cut[i] = (*pieces)[j + 1] - (*pieces)[j] > 1;
   }
-
   // Breadth-first: cells are processed in index order, each appending its children as one block,
   // so levels and sibling groups are contiguous and parents precede children.
   OctreeCell root;
@@ -200,7 +265,7 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
     int b = cells_[c].begin;
     const int e = cells_[c].end;
     while (b < e) {
-      const int k = octant_end(sorted_keys.data(), b, e, shift);
+      const int k = octant_end(keyed.data(), b, e, shift);
       OctreeCell child;
       child.begin = b;
       child.end = k;
@@ -239,7 +304,7 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
       for (int ci = level_begin_[static_cast<size_t>(l)]; ci < level_begin_[static_cast<size_t>(l) + 1]; ++ci) {
         OctreeCell& cell = cells_[static_cast<size_t>(ci)];
         Vec3 bmin = Vec3::Constant(INFINITY), bmax = Vec3::Constant(-INFINITY);
-        double rc_max = 0;
+        double rc_max = 0, rc_cut = 0;
         if (cell.is_leaf()) {
           for (int i = cell.begin; i < cell.end; ++i) {
             const auto j = static_cast<size_t>(i);
@@ -247,18 +312,21 @@ Octree::Octree(const Segments& s, int leaf_size) : leaf_size_(leaf_size) {
             bmin = bmin.cwiseMin(a).cwiseMin(bb);
             bmax = bmax.cwiseMax(a).cwiseMax(bb);
             rc_max = std::max(rc_max, std::abs(sorted_.rc[j]));
+            if (!cut.empty() && cut[j]) rc_cut = std::max(rc_cut, std::abs(sorted_.rc[j]));
           }
         } else {
           for (int k = cell.first_child; k < cell.first_child + cell.child_count; ++k) {
             bmin = bmin.cwiseMin(box_lo[static_cast<size_t>(k)]);
             bmax = bmax.cwiseMax(box_hi[static_cast<size_t>(k)]);
             rc_max = std::max(rc_max, cells_[static_cast<size_t>(k)].rc_max);
+            rc_cut = std::max(rc_cut, cells_[static_cast<size_t>(k)].rc_cut);
           }
         }
         box_lo[static_cast<size_t>(ci)] = bmin;
         box_hi[static_cast<size_t>(ci)] = bmax;
         cell.centre = 0.5 * (bmin + bmax);
         cell.rc_max = rc_max;
+        cell.rc_cut = rc_cut;
         // Depth-first over the cell's subtree (the cell itself first, never skipped), the largest
         // bound on top of the stack.
         double r2 = 0;
@@ -293,15 +361,25 @@ double segment_length(const Segments& s, size_t i) {
 }
 }  // namespace
 
-long split_long_segments(const Segments& in, double max_length, Segments& out, std::vector<int>* origin) {
+namespace {
+// Offsets of the pieces of each segment when those longer than max_length are cut into
+// ⌈length / max_length⌉ equal pieces: segment i gives pieces first[i] … first[i + 1] − 1.
+std::vector<size_t> piece_offsets(const Segments& in, double max_length) {
   const size_t n = in.size();
-  std::vector<size_t> first(n + 1, 0);  // first piece of segment i; first[n] = the total
+  std::vector<size_t> first(n + 1, 0);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     const double len = segment_length(in, i);
     first[i + 1] = max_length > 0 && len > max_length ? static_cast<size_t>(std::min(1e6, std::ceil(len / max_length))) : 1;
   }
   for (size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  return first;
+}
+}  // namespace
+
+long split_long_segments(const Segments& in, double max_length, Segments& out, std::vector<int>* origin) {
+  const size_t n = in.size();
+  const std::vector<size_t> first = piece_offsets(in, max_length);
   const size_t total = first[n];
   out.resize(total);
 #pragma omp parallel for schedule(static)
@@ -388,24 +466,23 @@ double longest_segment(const Segments& s) {
   return longest;
 }
 
-Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces,
-                   std::vector<int>* source) {
+void build_source_tree(Octree& tree, const Segments& segments, int leaf_size, double split_factor, long* pieces,
+                       std::vector<int>* source) {
   if (pieces) *pieces = 0;
   const double length = split_factor > 0 ? split_factor * median_leaf_extent(segments, leaf_size) : 0.0;
   if (!(length > 0) || longest_segment(segments) <= length) {
-    Octree tree(segments, leaf_size);
-    if (source) *source = tree.order();
-    return tree;
+    tree.build(segments, leaf_size, nullptr, source);
+    return;
   }
-  Segments cut;
-  std::vector<int> origin;
-  const long added = split_long_segments(segments, length, cut, source ? &origin : nullptr);
-  if (pieces) *pieces = added;
-  Octree tree(cut, leaf_size);
-  if (source) {
-    source->resize(tree.order().size());
-    for (size_t k = 0; k < source->size(); ++k) (*source)[k] = origin[static_cast<size_t>(tree.order()[k])];
-  }
+  const std::vector<size_t> first = piece_offsets(segments, length);
+  if (pieces) *pieces = static_cast<long>(first.back() - segments.size());
+  tree.build(segments, leaf_size, &first, source);
+}
+
+Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces,
+                   std::vector<int>* source) {
+  Octree tree;
+  build_source_tree(tree, segments, leaf_size, split_factor, pieces, source);
   return tree;
 }
 

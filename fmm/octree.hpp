@@ -26,6 +26,7 @@ struct OctreeCell {
   Vec3 centre = Vec3::Zero();
   double radius = 0;   ///< covers every end point of the cell's segments
   double rc_max = 0;   ///< largest core radius among the cell's segments
+  double rc_cut = 0;   ///< largest core radius among the cell's pieces of cut segments (0: none)
   int begin = 0, end = 0;  ///< segment range in tree order
   int first_child = -1, child_count = 0;  ///< child_count = 0: leaf
   int parent = -1, level = 0;
@@ -51,6 +52,13 @@ class Octree {
   /// segment a = b with Γ = 0 and no core, so cells cover their points and segments().ax/ay/az are
   /// the points in tree order.
   Octree(const Points& points, int leaf_size);
+  /// Rebuilds the tree in place (reusing its memory) over `segments`, or, with `pieces`, over the
+  /// segments cut into equal collinear pieces, segment i into pieces[i + 1] − pieces[i] of them
+  /// (pieces[0] = 0; the pieces split_long_segments makes, bit for bit, without a copy of them
+  /// besides the one in tree order). order() then counts the pieces in that cut order. `source`
+  /// (if given) receives, per tree-order segment, the index in `segments` it is or was cut from.
+  void build(const Segments& segments, int leaf_size, const std::vector<size_t>* pieces = nullptr,
+             std::vector<int>* source = nullptr);
 
   const std::vector<OctreeCell>& cells() const { return cells_; }
   const OctreeCell& cell(int i) const { return cells_[static_cast<size_t>(i)]; }
@@ -103,10 +111,13 @@ double longest_segment(const Segments& s);
 /// over many revolutions has segments longer than the rotor radius). When some segment is longer
 /// than split_factor × median_leaf_extent(segments, leaf_size) (the leaves of the tree over
 /// `segments`, found without building it), the tree is built over the segments cut to that length
-/// (split_long_segments: exact to rounding), else over `segments`. split_factor = 0 never splits.
+/// (split_long_segments: exact to rounding; the pieces are made in tree order directly), else over `segments`. split_factor = 0 never splits.
 /// `pieces` (if given) receives the number of pieces added; `source` (if given), per segment of
 /// the tree in tree order, the index in `segments` of the segment it is (or was cut from).
 Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces = nullptr,
                    std::vector<int>* source = nullptr);
+/// source_tree() into `tree`, reusing its memory.
+void build_source_tree(Octree& tree, const Segments& segments, int leaf_size, double split_factor,
+                       long* pieces = nullptr, std::vector<int>* source = nullptr);
 
 }  // namespace fastwake

@@ -30,6 +30,7 @@ TreecodeParameters treecode_parameters(const TreecodeOptions& o) {
   // core error (singular far field accurate to 1e-8): ε = tol gives 1–2.5·tol on helical wakes;
   // ε = tol/10 gives 0.04·tol on helices but 1.2·tol on a dense random cloud with rc ≤ L/20.
   p.core_epsilon = o.core_fraction * o.tolerance;
+  p.tolerance = o.tolerance;
   // Measured on random clouds, helical wakes and coaxial rings with the singular law (tests/
   // treecode_test.cpp, bench/evaluator_sweep): relative L2 error ≈ C·θ^(p+1) with C ≈ 0.005–0.02.
   // θ shrinks with the tolerance (fewer, cheaper terms beat a wider near field at high accuracy);
@@ -56,6 +57,10 @@ double core_distance_factor(const SegmentKernel& k, double eps) {
     }
   }
   return 0;
+}
+
+double cut_core_factor(const SegmentKernel& k, double tolerance) {
+  return k.model == CoreModel::Singular ? 0.0 : 0.5 / std::sqrt(tolerance);
 }
 
 TargetBlocks make_target_blocks(const Points& targets) {
@@ -156,7 +161,8 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
 
   // Traversal, one target block at a time.
   t0 = Clock::now();
-  const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size};
+  const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size,
+                       cut_core_factor(kernel_, params_.tolerance)};
   long far_evaluations = 0, near_pairs = 0, far_terms = 0;
   const long nb = blocks.blocks();
   const long m = static_cast<long>(targets.cols());

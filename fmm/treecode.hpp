@@ -86,6 +86,7 @@ struct TreecodeParameters {
   double theta = 0;
   int leaf_size = 0;
   double core_epsilon = 0;  ///< ε of the core criterion (core_fraction · tolerance)
+  double tolerance = 0;     ///< the requested tolerance (the cut pieces' core rule, cut_core_factor())
   int min_far_size = 0;     ///< smallest cell evaluated by its multipole (cost balance)
   double segment_split = 0;  ///< TreecodeOptions::segment_split
 };
@@ -99,11 +100,38 @@ TreecodeParameters treecode_parameters(const TreecodeOptions& options);
 /// cut-off (singular outside the core), 0 for the singular law.
 double core_distance_factor(const SegmentKernel& kernel, double epsilon);
 
-/// A ball containing a block of targets.
+/// A ball containing a block of targets, and optionally the block's kTargetBlock targets themselves.
 struct TargetSphere {
   Vec3 centre = Vec3::Zero();
   double radius = 0;
+  /// The block's targets (kTargetBlock lanes each, padding included), or null: the ball alone.
+  const double *x = nullptr, *y = nullptr, *z = nullptr;
+
+  /// A lower bound on the distance from p to the block's targets: the exact smallest distance when
+  /// the targets are set, else the distance to the ball (negative inside it).
+  double distance(const Vec3& p) const {
+    const double to_centre = (p - centre).norm();
+    if (!x) return to_centre - radius;
+    double d2 = INFINITY;
+    for (int t = 0; t < kTargetBlock; ++t) {
+      const double dx = x[t] - p.x(), dy = y[t] - p.y(), dz = z[t] - p.z();
+      d2 = std::min(d2, dx * dx + dy * dy + dz * dz);
+    }
+    return std::sqrt(d2);
+  }
 };
+
+/// Distance (in units of the core radius) from the pieces of a cut segment beyond which a target
+/// may take them as singular, for a relative error at most `tolerance`: rc/(2√tolerance) (0 for
+/// the singular law). The core factor of a segment's law depends on the target's distance h from
+/// its LINE. A target at h ≲ rc from a long segment sums the segment's near pieces exactly, with
+/// the core, but the far pieces of the same line by the singular multipole, which misses the core
+/// factor K(h) on them: their singular velocity beyond a distance D along the line is
+/// Γh/(8πD²), against the segment's own 2K(h)Γ/(4πh), a relative error of at most rc²/(4D²)
+/// (K = h²/rc² as h → 0 for every core model). Measured on the long-wake case's step-900 wake at
+/// tolerance 1e-6 with segment_split = 1 and the core rule alone (D = 62 rc): maximum relative
+/// error 6.4e-5 (the bound gives 6.5e-5), relative L2 1.9e-6; without cutting 2.7e-8.
+double cut_core_factor(const SegmentKernel& kernel, double tolerance);
 
 /// The multipole acceptance criterion for a target sphere against a cell.
 struct Acceptance {
@@ -111,10 +139,25 @@ struct Acceptance {
   double core_factor = 0;
   /// Accepted cells with fewer segments are summed exactly instead (cheaper than the multipole).
   int min_far_size = 0;
+  /// cut_core_factor(): the core rule for the cell's pieces of cut segments (OctreeCell::rc_cut).
+  double cut_factor = 0;
 
+  /// The distance from a cell's segments beyond which a target may take them as singular.
+  double core_reach(const OctreeCell& c) const { return std::max(core_factor * c.rc_max, cut_factor * c.rc_cut); }
+
+  /// Accepted when r_cell < θ·d, with d the distance from the cell's centre to the nearest target
+  /// (or to the ball), and d_ball − r_cell > core_reach(cell), with d_ball the distance to the
+  /// ball: every target then sees the cell at a ratio r_cell / |x − centre| below θ, which bounds
+  /// its truncation error, and stays clear of its cores. With the targets known, the ball's bounds
+  /// decide first and the exact distance only between them. (The core rule on the exact distance
+  /// measured 1.3e-6 relative L2 at tolerance 1e-6 on tests/fmm_test.cpp's random cloud.)
   bool far(const OctreeCell& c, const TargetSphere& s) const {
-    const double d = (c.centre - s.centre).norm() - s.radius;
-    return d > 0 && c.radius < theta * d && d - c.radius > core_factor * c.rc_max;
+    const double to_centre = (c.centre - s.centre).norm();
+    const double ball = to_centre - s.radius;
+    if (!(ball - c.radius > core_reach(c))) return false;
+    auto separated = [&](double d) { return d > 0 && c.radius < theta * d; };
+    if (separated(ball)) return true;  // the ball's lower bound suffices
+    return s.x && separated(to_centre + s.radius) && separated(s.distance(c.centre));
   }
 };
 

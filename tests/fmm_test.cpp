@@ -504,4 +504,128 @@ TEST(SegmentSplit, KeepsTheFmmWithinTheToleranceAndIsOffByDefault) {
   EXPECT_EQ(st_h.split_pieces, 0);
 }
 
+// The core of a segment's law depends on the target's distance h from the segment's LINE, so the
+// pieces of a cut segment share it. A target within a core radius of a long segment sums its near
+// pieces with the core and would take the far pieces of the same line as singular multipoles,
+// missing the core factor on them: a relative error up to rc²/(4D²) at distance D along the line
+// (fmm/treecode.hpp, cut_core_factor). Long segments through a dense cloud, targets at 0.2…2 rc
+// from their lines: the worst of them must stay within the tolerance. (Without the cut pieces'
+// core rule: 4.6e-4 at 1e-3 and 3.5e-4 at 1e-4; uncut, the order-12 multipoles leave 7.9e-6.)
+TEST(SegmentSplit, CutPiecesKeepTheCoreOfTheirLine) {
+  const SegmentKernel k{};
+  Problem p = testing::random_cloud(20000, 0, 41);
+  const double rc = 0.01;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> near;
+  for (int l = 0; l < 24; ++l) {
+    const Vec3 a(u(rng), u(rng), -1.5), b(u(rng), u(rng), 2.5);  // length ≈ 4, through the cloud
+    const size_t i = p.segments.size();
+    p.segments.resize(i + 1);
+    p.segments.set(i, a, b, 1.0 + u(rng), rc);
+    const Vec3 t = (b - a).normalized(), n = t.cross(Vec3(1, 0, 0)).normalized(), m = t.cross(n);
+    for (int j = 0; j < 20; ++j) {
+      const double h = rc * (0.2 + 1.8 * u(rng)), phi = 2 * kPi * u(rng);
+      near.push_back(a + (b - a) * (0.4 + 0.2 * u(rng)) + h * (std::cos(phi) * n + std::sin(phi) * m));
+    }
+  }
+  p.targets.resize(3, Eigen::Index(near.size()) + 2000);
+  for (size_t j = 0; j < near.size(); ++j) p.targets.col(Eigen::Index(j)) = near[j];
+  for (Eigen::Index j = Eigen::Index(near.size()); j < p.targets.cols(); ++j) p.targets.col(j) = Vec3(u(rng), u(rng), u(rng));
+  const Points ref = testing::direct(k, p);
+  for (double tol : {1e-3, 1e-4}) {
+    TreecodeOptions o;
+    o.tolerance = tol;
+    o.order = 12;  // multipoles far more accurate than the tolerance: what is left is the cores' error
+    o.segment_split = 1;
+    FmmEvaluator ev(k, o);
+    Points got;
+    ev.induced_velocity(p.segments, p.targets, got);
+    double worst = 0;
+    for (size_t j = 0; j < near.size(); ++j) {
+      const auto c = Eigen::Index(j);
+      worst = std::max(worst, (got.col(c) - ref.col(c)).norm() / ref.col(c).norm());
+    }
+    std::printf("lines through a cloud: tolerance %.0e, %ld pieces added, worst relative error near the lines %.2e\n",
+                tol, ev.last_stats().split_pieces, worst);
+    EXPECT_GT(ev.last_stats().split_pieces, 0);
+    EXPECT_LT(worst, tol);
+    EXPECT_LT(testing::rel_l2(got, ref), tol);
+  }
+}
+
+// The source tree makes the pieces of cut segments in tree order directly: the same tree, bit for
+// bit, as the tree over split_long_segments' copy, and each piece knows its segment.
+TEST(SegmentSplit, TreeOverPiecesIsTheTreeOverTheCutCopy) {
+  const Problem p = stretched_cloud(3000, 10, 12);
+  for (double factor : {1.0, 3.0}) {
+    const double length = factor * median_leaf_extent(p.segments, 16);
+    Segments cut;
+    std::vector<int> origin;
+    const long added = split_long_segments(p.segments, length, cut, &origin);
+    ASSERT_GT(added, 0);
+    const Octree ref(cut, 16);
+    std::vector<int> source;
+    long pieces = 0;
+    const Octree tree = source_tree(p.segments, 16, factor, &pieces, &source);
+    EXPECT_EQ(pieces, added);
+    ASSERT_EQ(tree.cells().size(), ref.cells().size());
+    EXPECT_EQ(tree.order(), ref.order());
+    using Array = std::vector<double> Segments::*;
+    for (Array m : {&Segments::ax, &Segments::ay, &Segments::az, &Segments::bx, &Segments::by, &Segments::bz,
+                    &Segments::gamma, &Segments::rc})
+      EXPECT_EQ(tree.segments().*m, ref.segments().*m);
+    long mismatched = 0, cut_cells = 0;
+    for (size_t c = 0; c < ref.cells().size(); ++c) {
+      const OctreeCell &a = tree.cells()[c], &b = ref.cells()[c];
+      mismatched += !(a.centre == b.centre && a.radius == b.radius && a.rc_max == b.rc_max && a.begin == b.begin &&
+                      a.end == b.end && a.first_child == b.first_child && a.child_count == b.child_count);
+      cut_cells += a.rc_cut > 0;
+    }
+    EXPECT_EQ(mismatched, 0);
+    EXPECT_GT(cut_cells, 0);
+    EXPECT_EQ(tree.cells()[0].rc_cut, tree.cells()[0].rc_max);  // the root holds cut pieces
+    for (size_t k = 0; k < source.size(); ++k)
+      ASSERT_EQ(source[k], origin[static_cast<size_t>(ref.order()[k])]) << "piece " << k;
+  }
+}
+
+// The acceptance with the block's targets: never accepts a cell that some target sees at a ratio
+// r_cell / |x − centre| of θ or more, accepts every cell the ball accepts, and more.
+TEST(Acceptance, TheBlocksTargetsAcceptMoreThanTheirBallAndStayWithinTheta) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Acceptance mac{0.6, 0.0, 0};
+  long by_ball = 0, by_points = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    alignas(64) double x[kTargetBlock], y[kTargetBlock], z[kTargetBlock];
+    Vec3 lo = Vec3::Constant(INFINITY), hi = -lo;
+    for (int t = 0; t < kTargetBlock; ++t) {
+      x[t] = 0.3 * u(rng);
+      y[t] = 0.3 * u(rng);
+      z[t] = 0.3 * u(rng);
+      lo = lo.cwiseMin(Vec3(x[t], y[t], z[t]));
+      hi = hi.cwiseMax(Vec3(x[t], y[t], z[t]));
+    }
+    TargetSphere ball{0.5 * (lo + hi), 0.0};
+    for (int t = 0; t < kTargetBlock; ++t) ball.radius = std::max(ball.radius, (Vec3(x[t], y[t], z[t]) - ball.centre).norm());
+    TargetSphere points = ball;
+    points.x = x;
+    points.y = y;
+    points.z = z;
+    OctreeCell c;
+    c.centre = Vec3(u(rng), u(rng), u(rng)) * 1.5;
+    c.radius = 0.4 * (1 + u(rng));
+    const bool b = mac.far(c, ball), p = mac.far(c, points);
+    by_ball += b;
+    by_points += p;
+    if (b) {
+      EXPECT_TRUE(p);
+    }
+    for (int t = 0; t < kTargetBlock && p; ++t) EXPECT_LT(c.radius, mac.theta * (c.centre - Vec3(x[t], y[t], z[t])).norm());
+  }
+  std::printf("acceptance: %ld cells by the ball, %ld by the targets of 20000\n", by_ball, by_points);
+  EXPECT_GT(by_points, by_ball + by_ball / 20);
+}
+
 }  // namespace fastwake
