@@ -185,8 +185,12 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
         tz[t] = targets(2, i);
         u[t] = v[t] = w[t] = 0;
       }
-      vis.sphere = &blocks.spheres[static_cast<size_t>(b)];
-      traverse(tree, *vis.sphere, mac, stack, vis);
+      TargetSphere sphere = blocks.spheres[static_cast<size_t>(b)];
+      sphere.x = tx;
+      sphere.y = ty;
+      sphere.z = tz;
+      vis.sphere = &sphere;
+      traverse(tree, sphere, mac, stack, vis);
       vis.flush();
       for (int t = 0; t < kTargetBlock && b * kTargetBlock + t < m; ++t) {
         const int i = blocks.target(b, t);

@@ -133,6 +133,13 @@ struct TargetSphere {
 /// error 6.4e-5 (the bound gives 6.5e-5), relative L2 1.9e-6; without cutting 2.7e-8.
 double cut_core_factor(const SegmentKernel& kernel, double tolerance);
 
+/// With the block's targets known, the core rule takes the nearest target's distance, which lets
+/// more cells with cores near the block pass than the ball's distance did; its reach is widened
+/// by this margin so that the measured core error stays where it was (tests/fmm_test.cpp's random
+/// cloud at tolerance 1e-6, every accepted cell a multipole: 1.3e-6 relative L2 with margin 1,
+/// 4.5e-7 with 1.5, 2.4e-7 with 2; the long wake's cores are too small for it to matter).
+inline constexpr double kNearestTargetCoreMargin = 1.5;
+
 /// The multipole acceptance criterion for a target sphere against a cell.
 struct Acceptance {
   double theta = 0.5;
@@ -145,18 +152,16 @@ struct Acceptance {
   /// The distance from a cell's segments beyond which a target may take them as singular.
   double core_reach(const OctreeCell& c) const { return std::max(core_factor * c.rc_max, cut_factor * c.rc_cut); }
 
-  /// Accepted when r_cell < θ·d, with d the distance from the cell's centre to the nearest target
-  /// (or to the ball), and d_ball − r_cell > core_reach(cell), with d_ball the distance to the
-  /// ball: every target then sees the cell at a ratio r_cell / |x − centre| below θ, which bounds
-  /// its truncation error, and stays clear of its cores. With the targets known, the ball's bounds
-  /// decide first and the exact distance only between them. (The core rule on the exact distance
-  /// measured 1.3e-6 relative L2 at tolerance 1e-6 on tests/fmm_test.cpp's random cloud.)
+  /// Accepted when, with d the distance from the cell's centre to the nearest target (or to the
+  /// ball), r_cell < θ·d and d − r_cell > core_reach(cell) (times kNearestTargetCoreMargin with
+  /// the targets known): every target then sees the cell at a ratio r_cell / |x − centre| below θ,
+  /// which bounds its truncation error, and stays clear of its cores. With the targets known, the
+  /// ball's bounds decide first and the exact distance only between them.
   bool far(const OctreeCell& c, const TargetSphere& s) const {
+    const double reach = core_reach(c) * (s.x ? kNearestTargetCoreMargin : 1.0);
+    auto separated = [&](double d) { return d > 0 && c.radius < theta * d && d - c.radius > reach; };
     const double to_centre = (c.centre - s.centre).norm();
-    const double ball = to_centre - s.radius;
-    if (!(ball - c.radius > core_reach(c))) return false;
-    auto separated = [&](double d) { return d > 0 && c.radius < theta * d; };
-    if (separated(ball)) return true;  // the ball's lower bound suffices
+    if (separated(to_centre - s.radius)) return true;  // the ball's lower bound suffices
     return s.x && separated(to_centre + s.radius) && separated(s.distance(c.centre));
   }
 };
