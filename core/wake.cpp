@@ -1,5 +1,6 @@
 #include "core/wake.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace fastwake {
@@ -16,6 +17,7 @@ void WakeStrip::start(const Points& te) {
   width = static_cast<int>(te.cols());
   nodes = te;
   gamma.resize(0);
+  coarse_rows = 0;
 }
 
 void WakeStrip::shed(const Points& te, const Eigen::VectorXd& gamma_new) {
@@ -35,6 +37,23 @@ void WakeStrip::truncate(int max_rows) {
   if (max_rows <= 0 || rows() <= max_rows) return;
   nodes.conservativeResize(3, static_cast<Eigen::Index>(max_rows + 1) * width);
   gamma.conservativeResize(static_cast<Eigen::Index>(max_rows) * (width - 1));
+  coarse_rows = std::min(coarse_rows, max_rows);
+}
+
+int WakeStrip::coarsen(int fine_rows) {
+  if (fine_rows <= 0 || rows() - coarse_rows - fine_rows < 2) return -1;
+  const int r = rows() - coarse_rows - 2;  // the two oldest fine rows: r and r + 1
+  const int rings_per_row = width - 1;
+  for (int k = 0; k < rings_per_row; ++k) gamma(ring(r, k)) = 0.5 * (gamma(ring(r, k)) + gamma(ring(r + 1, k)));
+  // Remove ring row r + 1 and node row r + 1 (between the merged rings); older rows move up.
+  const Eigen::Index g_from = ring(r + 2, 0), g_to = ring(r + 1, 0), g_tail = gamma.size() - g_from;
+  gamma.segment(g_to, g_tail) = gamma.segment(g_from, g_tail).eval();
+  gamma.conservativeResize(gamma.size() - rings_per_row);
+  const Eigen::Index n_from = node(r + 2, 0), n_to = node(r + 1, 0), n_tail = nodes.cols() - n_from;
+  nodes.middleCols(n_to, n_tail) = nodes.middleCols(n_from, n_tail).eval();
+  nodes.conservativeResize(3, nodes.cols() - width);
+  ++coarse_rows;
+  return r + 1;
 }
 
 WakeStrip flat_wake(const Lattice& lattice, const Vec3& direction, double length) {

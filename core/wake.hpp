@@ -30,6 +30,17 @@ struct WakeStrip {
   void start(const Points& te);
   /// Keeps at most `max_rows` ring rows (drops the oldest).
   void truncate(int max_rows);
+  /// Far-wake coarsening: the rows older than `fine_rows` are merged pairwise, once each. When two
+  /// rows have aged past fine_rows unmerged, the younger one's later node row is removed and the
+  /// two rings of each column become one, of the mean circulation ½(G_r + G_r+1). The spanwise
+  /// filament between them (G_r − G_r+1) goes half to each neighbouring spanwise filament, so the
+  /// shed circulation, the sum over a column of its spanwise filaments, is kept exactly, and the
+  /// trailing filament over both rows carries the mean of the two it replaces. Returns the index
+  /// of the removed node row, or −1 when nothing was merged (fine_rows ≤ 0: never). At most one
+  /// merge per call: called once per shedding, the aged wake is half as many rows.
+  int coarsen(int fine_rows);
+  /// The oldest rows, already merged (coarsen()).
+  int coarse_rows = 0;
 };
 
 /// A flat prescribed wake of one ring row from the lattice's trailing edge, `length` long in

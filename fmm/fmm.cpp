@@ -161,7 +161,8 @@ void FmmPlan::build(const Segments& segments, const Points& targets) {
 
   // Trees and lists; every tree-order segment (a piece of a cut one too) knows where its Γ comes from.
   auto t0 = Clock::now();
-  build_source_tree(sources_tree_, segments, prm.leaf_size, prm.segment_split, &stats_.split_pieces, &source_of_);
+  build_source_tree(sources_tree_, segments, prm.leaf_size, prm.segment_split, &stats_.split_pieces, &source_of_,
+                    cut_core_reach(eval_.kernel(), prm.tolerance, segments));
   targets_tree_ = Octree(targets, prm.target_leaf_size);
   const Octree& S = sources_tree_;
   const Octree& T = targets_tree_;

@@ -467,10 +467,10 @@ double longest_segment(const Segments& s) {
 }
 
 void build_source_tree(Octree& tree, const Segments& segments, int leaf_size, double split_factor, long* pieces,
-                       std::vector<int>* source) {
+                       std::vector<int>* source, double min_length) {
   if (pieces) *pieces = 0;
   const double length = split_factor > 0 ? split_factor * median_leaf_extent(segments, leaf_size) : 0.0;
-  if (!(length > 0) || longest_segment(segments) <= length) {
+  if (!(length > 0) || length < min_length || longest_segment(segments) <= length) {
     tree.build(segments, leaf_size, nullptr, source);
     return;
   }
@@ -480,9 +480,9 @@ void build_source_tree(Octree& tree, const Segments& segments, int leaf_size, do
 }
 
 Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces,
-                   std::vector<int>* source) {
+                   std::vector<int>* source, double min_length) {
   Octree tree;
-  build_source_tree(tree, segments, leaf_size, split_factor, pieces, source);
+  build_source_tree(tree, segments, leaf_size, split_factor, pieces, source, min_length);
   return tree;
 }
 

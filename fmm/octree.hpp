@@ -114,10 +114,13 @@ double longest_segment(const Segments& s);
 /// (split_long_segments: exact to rounding; the pieces are made in tree order directly), else over `segments`. split_factor = 0 never splits.
 /// `pieces` (if given) receives the number of pieces added; `source` (if given), per segment of
 /// the tree in tree order, the index in `segments` of the segment it is (or was cut from).
+/// No segment is cut when the split length would be below `min_length` (the fast evaluators pass
+/// the cut pieces' core reach, cut_core_factor() · the largest core: shorter pieces than that
+/// would all be summed exactly near a core, and cutting would only add work).
 Octree source_tree(const Segments& segments, int leaf_size, double split_factor, long* pieces = nullptr,
-                   std::vector<int>* source = nullptr);
+                   std::vector<int>* source = nullptr, double min_length = 0);
 /// source_tree() into `tree`, reusing its memory.
 void build_source_tree(Octree& tree, const Segments& segments, int leaf_size, double split_factor,
-                       long* pieces = nullptr, std::vector<int>* source = nullptr);
+                       long* pieces = nullptr, std::vector<int>* source = nullptr, double min_length = 0);
 
 }  // namespace fastwake

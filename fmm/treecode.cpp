@@ -63,6 +63,14 @@ double cut_core_factor(const SegmentKernel& k, double tolerance) {
   return k.model == CoreModel::Singular ? 0.0 : 0.5 / std::sqrt(tolerance);
 }
 
+double cut_core_reach(const SegmentKernel& k, double tolerance, const Segments& segments) {
+  const double factor = cut_core_factor(k, tolerance);
+  if (factor == 0) return 0;
+  double rc = 0;
+  for (double r : segments.rc) rc = std::max(rc, std::abs(r));
+  return factor * rc;
+}
+
 TargetBlocks make_target_blocks(const Points& targets) {
   TargetBlocks tb;
   tb.order = morton_order(targets);
@@ -102,7 +110,8 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
 
   // Tree.
   auto t0 = Clock::now();
-  const Octree tree = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces);
+  const Octree tree = source_tree(segments, params_.leaf_size, params_.segment_split, &stats_.split_pieces, nullptr,
+                                  cut_core_reach(kernel_, params_.tolerance, segments));
   const TargetBlocks blocks = make_target_blocks(targets);
   P2pSources sources;  // the P2P kernel's quantities of the tree's segments
   sources.prepare(kernel_, tree.segments());

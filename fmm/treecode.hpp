@@ -132,6 +132,11 @@ struct TargetSphere {
 /// tolerance 1e-6 with segment_split = 1 and the core rule alone (D = 62 rc): maximum relative
 /// error 6.4e-5 (the bound gives 6.5e-5), relative L2 1.9e-6; without cutting 2.7e-8.
 double cut_core_factor(const SegmentKernel& kernel, double tolerance);
+/// The distance within which a target sums cut pieces exactly: cut_core_factor() times the
+/// largest core radius of `segments`. The fast evaluators cut no segment into pieces shorter than
+/// this (source_tree()'s min_length): at tolerance 1e-6 it is 500 rc, and on the long-wake case's
+/// last wake the cut pieces made the FMM 7× slower than direct summation.
+double cut_core_reach(const SegmentKernel& kernel, double tolerance, const Segments& segments);
 
 /// With the block's targets known, the core rule takes the nearest target's distance, which lets
 /// more cells with cores near the block pass than the ball's distance did; its reach is widened

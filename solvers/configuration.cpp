@@ -174,6 +174,7 @@ UnsteadyOptions unsteady_options(const CaseSpec& c, const TimeSettings& ts) {
   o.root_vortex = c.root_vortex;
   o.wake_start_step = c.wake_start_step;
   o.max_wake_rows = c.wake_max_rows;
+  o.coarsen_after = c.wake_coarsen_after;
   o.linear = resolved_linear(c);
   return o;
 }

@@ -17,6 +17,9 @@ void describe_time(std::ostream& os, const CaseSpec& c) {
   os << "  wake: free, root vortex " << (c.root_vortex ? "on" : "off") << ", shedding from step " << c.wake_start_step
      << ", "
      << (c.wake_max_rows > 0 ? "at most " + std::to_string(c.wake_max_rows) + " rows" : std::string("all rows kept"))
+     << (c.wake_coarsen_after > 0
+             ? ", rows older than " + std::to_string(c.wake_coarsen_after) + " merged pairwise (coarsen_after)"
+             : std::string())
      << "\n";
 }
 

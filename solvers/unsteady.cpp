@@ -272,9 +272,17 @@ void UnsteadySolver::advance() {
     Eigen::VectorXd gnew(w.width - 1);
     for (int k = 0; k + 1 < w.width; ++k) gnew(k) = Gs(surfaces_[s].trailing_edge_panels[static_cast<size_t>(k)]);
     w.shed(te, gnew);
+    // The history holds the velocities of the nodes before this shedding: node row r now was r − 1.
+    Points& history = prev_u_[s];
+    if (const int removed = w.coarsen(opt_.coarsen_after); removed >= 1 && history.cols() >= removed * w.width) {
+      const Eigen::Index from = static_cast<Eigen::Index>(removed) * w.width, to = from - w.width;
+      const Eigen::Index tail = history.cols() - from;
+      history.middleCols(to, tail) = history.middleCols(from, tail).eval();
+      history.conservativeResize(3, history.cols() - w.width);
+    }
     w.truncate(opt_.max_wake_rows);
-    if (prev_u_[s].cols() > 0 && opt_.max_wake_rows > 0)
-      prev_u_[s].conservativeResize(3, std::min<Eigen::Index>(prev_u_[s].cols(), w.nodes.cols()));
+    if (history.cols() > 0 && opt_.max_wake_rows > 0)
+      history.conservativeResize(3, std::min<Eigen::Index>(history.cols(), w.nodes.cols()));
   }
   G_prev_ = G_;
   solve_and_load();

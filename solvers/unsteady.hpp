@@ -43,6 +43,7 @@ struct UnsteadyOptions {
   bool root_vortex = true;     ///< keep the trailing filaments at blade roots
   int wake_start_step = 0;     ///< first step whose trailing-edge circulation is shed
   int max_wake_rows = 0;       ///< 0: keep every row
+  int coarsen_after = 0;       ///< rows older than this are merged pairwise (WakeStrip::coarsen); 0: never
   /// Error watch of a fast evaluator: every verify_every steps (0: never) the wake velocities are
   /// compared with direct summation on verify_samples seeded wake nodes.
   int verify_every = 50;

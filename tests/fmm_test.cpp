@@ -506,15 +506,16 @@ TEST(SegmentSplit, KeepsTheFmmWithinTheToleranceAndIsOffByDefault) {
 
 // The core of a segment's law depends on the target's distance h from the segment's LINE, so the
 // pieces of a cut segment share it. A target within a core radius of a long segment sums its near
-// pieces with the core and would take the far pieces of the same line as singular multipoles,
-// missing the core factor on them: a relative error up to rc²/(4D²) at distance D along the line
-// (fmm/treecode.hpp, cut_core_factor). Long segments through a dense cloud, targets at 0.2…2 rc
-// from their lines: the worst of them must stay within the tolerance. (Without the cut pieces'
-// core rule: 4.6e-4 at 1e-3 and 3.5e-4 at 1e-4; uncut, the order-12 multipoles leave 7.9e-6.)
+// pieces with the core and takes the far pieces of the same line as singular multipoles, which
+// miss the core factor on them (fmm/treecode.hpp, cut_core_factor). Long segments through a dense
+// cloud, targets at 0.2…2 rc from their lines, every other error source (the order) far below the
+// tolerance: the worst of those targets stays within it. (The rule itself: Acceptance's test
+// below; on the long-wake case's step-900 wake the core rule alone left 1.9e-6 at 1e-6.)
 TEST(SegmentSplit, CutPiecesKeepTheCoreOfTheirLine) {
   const SegmentKernel k{};
-  Problem p = testing::random_cloud(20000, 0, 41);
-  const double rc = 0.01;
+  Problem p = testing::random_cloud(8000, 0, 41);
+  const double rc = 0.002;  // every core: cut pieces are longer than the cut core reach rc/(2√tol) at these tolerances
+  for (double& r : p.segments.rc) r = rc;
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Vec3> near;
@@ -626,6 +627,24 @@ TEST(Acceptance, TheBlocksTargetsAcceptMoreThanTheirBallAndStayWithinTheta) {
   }
   std::printf("acceptance: %ld cells by the ball, %ld by the targets of 20000\n", by_ball, by_points);
   EXPECT_GT(by_points, by_ball + by_ball / 20);
+
+  // Cut pieces keep their own core rule: a cell whose pieces' cores reach the block is not far,
+  // though its whole segments' core rule alone would let it be.
+  const SegmentKernel vatistas{};
+  const double tol = 1e-4, rc = 0.01;
+  const Acceptance cored{0.6, core_distance_factor(vatistas, tol / 30), 0, cut_core_factor(vatistas, tol)};
+  EXPECT_EQ(cut_core_factor(vatistas, tol), 50.0);
+  EXPECT_EQ(cut_core_factor(SegmentKernel{CoreModel::Singular, 2}, tol), 0.0);
+  OctreeCell c;
+  c.radius = 0.05;
+  c.rc_max = rc;
+  TargetSphere at_origin{Vec3::Zero(), 0.0};
+  c.centre = Vec3(0.05 + 30 * rc + 0.1, 0, 0);  // 30 rc + 0.1 clear of the cell: past the core rule's 19.7 rc
+  EXPECT_TRUE(cored.far(c, at_origin));
+  c.rc_cut = rc;  // the same cell holding cut pieces: within their 50 rc
+  EXPECT_FALSE(cored.far(c, at_origin));
+  c.centre = Vec3(0.05 + 50 * rc + 0.1, 0, 0);
+  EXPECT_TRUE(cored.far(c, at_origin));
 }
 
 }  // namespace fastwake

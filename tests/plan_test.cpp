@@ -72,6 +72,7 @@ TEST(Plan, CutSegmentsTakeTheirOwnCirculation) {
   // A few segments far longer than the leaves: the FMM's source tree cuts them into pieces, and
   // every piece must carry the Γ of the segment it came from.
   Problem p = random_cloud(20000, 3000, 11);
+  for (double& r : p.segments.rc) r = 0.001;  // cut pieces must be longer than their core reach (rc/(2√tol))
   for (size_t i = 0; i < 40; ++i) p.segments.set(i, Vec3(0, 0.025 * i, 0.5), Vec3(1, 0.025 * i, 0.5), 1.0, 0.001);
   TreecodeOptions o;
   o.tolerance = 1e-4;

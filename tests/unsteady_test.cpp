@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 
 #include "core/generators.hpp"
+#include "core/case.hpp"
+#include "fmm/fmm.hpp"
 #include "fmm/treecode.hpp"
+#include "solvers/configuration.hpp"
 #include "solvers/run.hpp"
 #include "solvers/steady.hpp"
 #include "solvers/unsteady.hpp"
@@ -395,6 +399,118 @@ TEST(Unsteady, WakeToleranceSetsTheWakeNodesEvaluatorOnly) {
   w.o.wake_tolerance = w.o.tree.tolerance;
   UnsteadySolver same(w.surfaces(), w.frames(), Vec3::Zero(), w.o, w.ref);
   EXPECT_EQ(&same.evaluator(), &same.wake_evaluator());
+}
+
+// Far-wake coarsening (WakeStrip::coarsen): rows that age past coarsen_after merge pairwise, once
+// each; the merged ring takes the two rings' mean circulation, the node row between them goes, and
+// every other node and ring stays as it was. The impulsively started wing's lift moves by little:
+// the coarsened rows are its far wake.
+TEST(Unsteady, CoarsenedWakeMergesAgedRowsPairwiseAndBarelyMovesTheLift) {
+  WakeStrip w;
+  Points te(3, 3);
+  te << 0, 0, 0, 0, 1, 2, 0, 0, 0;
+  w.start(te);
+  for (int n = 1; n <= 6; ++n) {
+    Points t = te;
+    t.row(0).setConstant(-n);
+    w.shed(t, Eigen::Vector2d(n, 10 * n));
+  }
+  const WakeStrip before = w;
+  ASSERT_EQ(w.coarsen(3), 5);  // rows 0…5; 3 fine, then the two oldest (4 and 5) merge, row 3 waits
+  EXPECT_EQ(w.coarsen(3), -1);
+  EXPECT_EQ(w.rows(), 5);
+  EXPECT_EQ(w.coarse_rows, 1);
+  for (int k = 0; k < 2; ++k) {
+    for (int r = 0; r < 4; ++r) EXPECT_EQ(w.gamma(w.ring(r, k)), before.gamma(before.ring(r, k)));
+    EXPECT_EQ(w.gamma(w.ring(4, k)), 0.5 * (before.gamma(before.ring(4, k)) + before.gamma(before.ring(5, k))));
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (int r = 0; r <= 4; ++r) EXPECT_EQ(w.nodes.col(w.node(r, k)), before.nodes.col(before.node(r, k))) << r;
+    EXPECT_EQ(w.nodes.col(w.node(5, k)), before.nodes.col(before.node(6, k)));
+  }
+  // One more row ages past the fine ones: rows 3 and 4 are two, but 4 is merged already.
+  w.shed(te, Eigen::Vector2d(7, 70));
+  EXPECT_EQ(w.coarsen(3), 4);
+  EXPECT_EQ(w.coarse_rows, 2);
+  EXPECT_EQ(w.rows(), 5);
+  EXPECT_EQ(WakeStrip().coarsen(3), -1);
+  EXPECT_EQ(w.coarsen(0), -1);
+
+  // The wing, Adams–Bashforth 2 (its history follows the removed rows), 40 steps, rows older than 8 merged.
+  auto run = [](int coarsen_after, WakeStrip* wake) {
+    UnsteadyOptions o;
+    o.kernel.model = CoreModel::Vatistas;
+    o.rc_bound = o.rc_wake = 0.02;
+    o.dt = 0.125;
+    o.convection = Convection::AdamsBashforth2;
+    o.coarsen_after = coarsen_after;
+    const ReferenceValues ref = wing_ref();
+    UnsteadySolver u({make_flat_plate(kp_wing(), "w", "w")}, {FrameChain{}}, Vec3(1, 0, 0), o, ref);
+    u.initialize();
+    for (int n = 1; n <= 40; ++n) u.advance();
+    if (wake) *wake = u.wake(0);
+    return lift(u, ref);
+  };
+  WakeStrip coarse, full;
+  const double cl_full = run(0, &full), cl_coarse = run(8, &coarse);
+  std::printf("coarsened wake: %d rows against %d, CL %.6f against %.6f\n", coarse.rows(), full.rows(), cl_coarse, cl_full);
+  EXPECT_EQ(full.rows(), 40);
+  EXPECT_EQ(coarse.rows(), 8 + 16);
+  EXPECT_NEAR(cl_coarse, cl_full, 3e-4 * cl_full);  // measured 3e-5
+  EXPECT_NE(cl_coarse, cl_full);
+}
+
+// The FMM's tolerance on a real free wake: the long-wake case (Caradonna–Tung rotor, Vatistas core
+// of 0.5 % R) run for 8 revolutions, its wake nodes' velocities from every segment, with the
+// stretched wake's segment_split = 1, against direct summation, at the default θ and order for
+// 1e-3 and 1e-6 and at the case's wake settings (1e-2, θ = 0.8).
+TEST(Unsteady, FmmMeetsItsToleranceOnARealRotorWake) {
+  const CaseSpec c = read_case(std::filesystem::path(FASTWAKE_SOURCE_DIR) / "cases/caradonna-tung/long-wake.toml",
+                               {"simulation.revolutions=8", "output.vtk=false", "solver.fmm.verify_every=0"});
+  const Configuration cfg = build_configuration(c);
+  const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
+  const UnsteadyOptions o = unsteady_options(c, resolve_time(c));
+  UnsteadySolver u(cfg.surfaces, frame_chains(cfg), c.freestream, o, ref);
+  u.initialize();
+  for (int n = 0; n < 8 * 36; ++n) u.advance();
+  std::vector<Lattice> lats;
+  std::vector<WakeStrip> wakes;
+  std::vector<Eigen::VectorXd> bound;
+  for (size_t s = 0; s < u.num_surfaces(); ++s) {
+    lats.push_back(u.lattice(s));
+    wakes.push_back(u.wake(s));
+    bound.push_back(u.bound_circulation(s));
+  }
+  const VortexSystem sys = build_vortex_system(lats, wakes);
+  Segments segs;
+  sys.fill_segments(gather_circulations(sys, bound, wakes), CoreRadii{o.rc_bound, o.rc_wake, 0.0, o.dt}, segs);
+  Points x(3, u.wake_nodes());
+  Eigen::Index col = 0;
+  for (const WakeStrip& w : wakes) {
+    x.middleCols(col, w.nodes.cols()) = w.nodes;
+    col += w.nodes.cols();
+  }
+  ASSERT_EQ(col, x.cols());
+  Points ref_u, got;
+  DirectEvaluator(o.kernel).induced_velocity(segs, x, ref_u);
+  struct Setting {
+    double tolerance, theta;
+  };
+  for (const Setting& st : {Setting{1e-2, 0.8}, Setting{1e-3, 0.0}, Setting{1e-6, 0.0}}) {
+    TreecodeOptions t;
+    t.tolerance = st.tolerance;
+    t.theta = st.theta;
+    t.segment_split = 1;
+    FmmEvaluator fmm(o.kernel, t);
+    fmm.induced_velocity(segs, x, got);
+    const double e = (got - ref_u).norm() / ref_u.norm();
+    std::printf("real wake, %zu segments, %ld nodes: tolerance %.0e (theta %.2f, p = %d) -> relative L2 %.3e, %ld pieces added\n",
+                segs.size(), static_cast<long>(x.cols()), st.tolerance, fmm.parameters().theta, fmm.parameters().order, e,
+                fmm.last_stats().split_pieces);
+    // At 1e-6 the cut pieces' core reach (500 rc) exceeds the split length: nothing is cut.
+    EXPECT_EQ(fmm.last_stats().split_pieces > 0, st.tolerance > 1e-6);
+    EXPECT_LT(e, st.tolerance);
+  }
 }
 
 }  // namespace
