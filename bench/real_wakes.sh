@@ -2,8 +2,9 @@
 # Real free wakes for the fast evaluators: runs cases/caradonna-tung/long-wake.toml (deterministic:
 # the same wake on every run with the same binary and instruction set), keeps the wake files it
 # writes every 180 steps, and runs evaluator_sweep on the wakes of the chosen steps, at the case's
-# own settings for wake convection (tolerance 1e-2, θ = 0.8, segment_split = 1) and at the
-# default tolerance 1e-6 (default θ and order, segment_split = 1), each against direct summation.
+# own settings for wake convection (tolerance 1e-2, θ = 0.8, segment_split = 1, leaf_size = 96) and
+# at the default tolerance 1e-6 (default θ and order, segment_split = 1: nothing is cut there, the
+# cut pieces' core reach being longer than the pieces), each against direct summation.
 #
 #   bench/real_wakes.sh [REVOLUTIONS] [STEPS] [BUILD_DIR]
 #     REVOLUTIONS  length of the run (default 50: 1800 steps, 111,630 segments at the end)
@@ -33,7 +34,7 @@ for s in ${steps//,/ }; do
     [ -f "$f" ] || { echo "real_wakes.sh: no wake file $f (steps must be multiples of 180 up to $last)" >&2; exit 2; }
   done
   "$build/bench/evaluator_sweep" --geometry vtp --files "$files" --core-radius 0.005715 \
-    --tolerance 1e-2 --theta 0.8 --segment-split 1 --repeats 3 --skip-treecode --json "$out/step$s-1e-2.json"
+    --tolerance 1e-2 --theta 0.8 --segment-split 1 --leaf-size 96 --repeats 3 --skip-treecode --json "$out/step$s-1e-2.json"
   "$build/bench/evaluator_sweep" --geometry vtp --files "$files" --core-radius 0.005715 \
     --tolerance 1e-6 --segment-split 1 --repeats 3 --skip-treecode --json "$out/step$s-1e-6.json"
   jsons+=("$out/step$s-1e-2.json" "$out/step$s-1e-6.json")
