@@ -8,7 +8,8 @@
 //
 // Dual-tree traversal from (root, root). A pair (target cell T, source cell S) with centre distance
 // R is accepted for the far field when
-//   r_T + r_S < θ R   and   R − r_T − r_S > core_factor · rc_max(S),
+//   r_T + r_S < θ R   and   R − r_T − r_S > Acceptance::core_reach(S) (core_factor · rc_max(S), and
+//   the reach of S's cut pieces, fmm/treecode.hpp),
 // the second the treecode's core rule (fmm/treecode.hpp): R − r_T − r_S bounds the distance from any
 // target of T to any segment of S. Then:
 //   T a leaf of at most two target blocks → leaf list (below);
@@ -17,7 +18,7 @@
 // A pair that is not accepted goes to the leaf list when T is a leaf, and otherwise splits the cell
 // with the larger radius (a source leaf never splits).
 // Leaf list (T leaf, S): each block of kTargetBlock targets of T runs the treecode walk of S's
-// subtree (fmm/treecode.hpp traverse(): M2P for cells accepted by the block's own small sphere, P2P
+// subtree (fmm/treecode.hpp traverse(): M2P for cells accepted by the block's own targets, P2P
 // for the rest), so the near field at the finest level is the treecode's, not the coarser one a
 // leaf sphere would give (measured with 32-target leaves: 2.5× fewer near pairs on the rotor wake).
 // Every (target, segment) pair is covered exactly once.

@@ -5,7 +5,8 @@
 // the vector potential per cell (fmm/expansion.hpp: P2M at the leaves, M2M up the tree).
 // Targets: sorted by Morton key and grouped in blocks of kTargetBlock; each block is bounded by a
 // sphere and walks the tree once. A cell is taken as a multipole for the whole block when, with
-// d = |c_cell − c_block| − r_block the smallest distance of a block target from the cell centre,
+// d = min_t |c_cell − x_t| the smallest distance of a block target from the cell centre (the
+// sphere's bound |c_cell − c_block| − r_block decides where it can; Acceptance),
 //   r_cell < θ · d   (the expansion error is ~ θ^(p+1))   and   d − r_cell > core_factor · rc_max(cell),
 // the second because the far field is the singular law, while a Vatistas core changes the kernel
 // by a factor 1 − (rc/h)^(2n)/n + …, i.e. by less than ε beyond h = (nε)^(−1/(2n)) rc
@@ -13,6 +14,8 @@
 // segment of the cell (measured: with d alone, large cells at θ = 0.5 bring segments to d/2 and the
 // core error to 30× the tolerance on a helical wake). Otherwise the cell is opened; leaves that are not accepted are
 // summed exactly with the shared P2P block kernel (fmm/p2p.hpp) and the evaluator's SegmentKernel.
+// Cells holding pieces of cut segments (segment_split) also need d − r_cell beyond the pieces' own
+// core reach (cut_core_factor()).
 // An accepted cell's expansion is truncated to the order its own separation needs
 // (VelocityVisitor), as in the FMM's leaf walks.
 //
