@@ -58,8 +58,7 @@ double fmm_work(const FmmStats& st, int order, long segments) {
 
 void build_interaction_lists(const Octree& T, const Octree& S, const FmmParameters& prm, const SegmentKernel& kernel,
                              InteractionLists& lists) {
-  const Acceptance mac{prm.theta, core_distance_factor(kernel, prm.core_epsilon), prm.min_far_size,
-                       cut_core_factor(kernel, prm.tolerance)};
+  const Acceptance mac = make_acceptance(kernel, prm);
   // A source cell this small is not split against a larger target cell: its children would be too
   // small for multipoles, so the target side is refined instead, down to the per-block walks.
   const int split_min = prm.split_factor * prm.min_far_size;
@@ -387,8 +386,7 @@ void FmmPlan::near_field() {
   const P2pSources& sources = prepared_;
   // Near lists of the leaf and its ancestors (P2P), then the leaf's treecode walks, per target block.
   const auto t0 = Clock::now();
-  const Acceptance mac{prm.theta, core_distance_factor(kernel, prm.core_epsilon), prm.min_far_size,
-                       cut_core_factor(kernel, prm.tolerance)};
+  const Acceptance mac = make_acceptance(kernel, prm);
   const double far_bound = VelocityVisitor::far_bound_for(prm.theta, expansion.order());
   long m2p_count = 0, near_pairs = 0, far_terms = 0;
 #pragma omp parallel reduction(+ : m2p_count, near_pairs, far_terms)

@@ -27,7 +27,14 @@ uint64_t spread(uint64_t v) {
   return v;
 }
 
-// Lower corner and side of the bounding cube of the columns of p (side > 0 even for one point).
+// The side of the bounding cube of the box [lo, hi] (> 0 even for one point).
+double cube_side(const Vec3& lo, const Vec3& hi) {
+  double side = (hi - lo).maxCoeff();
+  if (!(side > 0)) side = 1;
+  return side * (1.0 + 1e-12);  // keep the largest coordinate strictly inside
+}
+
+// Lower corner and side of the bounding cube of the columns of p.
 void bounding_cube(const Points& p, Vec3& lo, double& side) {
   if (p.cols() == 0) {
     lo.setZero();
@@ -35,10 +42,14 @@ void bounding_cube(const Points& p, Vec3& lo, double& side) {
     return;
   }
   lo = p.rowwise().minCoeff();
-  const Vec3 hi = p.rowwise().maxCoeff();
-  side = (hi - lo).maxCoeff();
-  if (!(side > 0)) side = 1;
-  side *= 1.0 + 1e-12;  // keep the largest coordinate strictly inside
+  side = cube_side(lo, p.rowwise().maxCoeff());
+}
+
+// The end points of piece j of the m equal collinear pieces of the segment a → b (the first and the
+// last end exactly on a and b).
+void piece_ends(const Vec3& a, const Vec3& b, int j, int m, Vec3& p, Vec3& q) {
+  p = j == 0 ? a : a + (b - a) * (static_cast<double>(j) / m);
+  q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
 }
 
 struct Keyed {
@@ -128,10 +139,6 @@ std::vector<Keyed> sorted_midpoint_keys(const Segments& s, Points& mid) {
 
 // The end of the run of keys[b…e) that share keys[b]'s octant at `shift` (the keys of one cell
 // agree above it, so key >> shift is non-decreasing there).
-int octant_end(const uint64_t* keys, int b, int e, int shift) {
-  const uint64_t oct = keys[b] >> shift;
-  return static_cast<int>(std::partition_point(keys + b, keys + e, [&](uint64_t k) { return k >> shift == oct; }) - keys);
-}
 int octant_end(const Keyed* keys, int b, int e, int shift) {
   const uint64_t oct = keys[b].key >> shift;
   return static_cast<int>(
@@ -206,9 +213,7 @@ void Octree::build(const Segments& s, int leaf_size, const std::vector<size_t>* 
       q = b;
       return i;
     }
-    const int m = static_cast<int>((*pieces)[i + 1] - (*pieces)[i]), j = static_cast<int>(k - (*pieces)[i]);
-    p = j == 0 ? a : a + (b - a) * (static_cast<double>(j) / m);
-    q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
+    piece_ends(a, b, static_cast<int>(k - (*pieces)[i]), static_cast<int>((*pieces)[i + 1] - (*pieces)[i]), p, q);
     return i;
   };
   auto midpoint = [&](size_t k) {
@@ -217,7 +222,7 @@ void Octree::build(const Segments& s, int leaf_size, const std::vector<size_t>* 
     return Vec3(0.5 * Vec3(p.x() + q.x(), p.y() + q.y(), p.z() + q.z()));
   };
 
-  // Morton keys of the midpoints within their bounding cube (as bounding_cube() makes it).
+  // Morton keys of the midpoints within their bounding cube.
   double lo_x = INFINITY, lo_y = INFINITY, lo_z = INFINITY, hi_x = -INFINITY, hi_y = -INFINITY, hi_z = -INFINITY;
 #pragma omp parallel for schedule(static) reduction(min : lo_x, lo_y, lo_z) reduction(max : hi_x, hi_y, hi_z)
   for (size_t k = 0; k < n; ++k) {
@@ -226,9 +231,7 @@ void Octree::build(const Segments& s, int leaf_size, const std::vector<size_t>* 
     hi_x = std::max(hi_x, m.x()); hi_y = std::max(hi_y, m.y()); hi_z = std::max(hi_z, m.z());
   }
   const Vec3 lo(lo_x, lo_y, lo_z);
-  double side = (Vec3(hi_x, hi_y, hi_z) - lo).maxCoeff();
-  if (!(side > 0)) side = 1;
-  side *= 1.0 + 1e-12;
+  const double side = cube_side(lo, Vec3(hi_x, hi_y, hi_z));
   std::vector<Keyed> keyed(n);
   {
     std::vector<Keyed> scratch;
@@ -388,8 +391,8 @@ long split_long_segments(const Segments& in, double max_length, Segments& out, s
     const Vec3 a(in.ax[i], in.ay[i], in.az[i]), b(in.bx[i], in.by[i], in.bz[i]);
     size_t k = first[i];
     for (int j = 0; j < m; ++j, ++k) {
-      const Vec3 p = j == 0 ? a : a + (b - a) * (static_cast<double>(j) / m);
-      const Vec3 q = j + 1 == m ? b : a + (b - a) * (static_cast<double>(j + 1) / m);
+      Vec3 p, q;
+      piece_ends(a, b, j, m, p, q);
       out.set(k, p, q, in.gamma[i], in.rc[i]);
     }
   }
@@ -427,8 +430,6 @@ double median_leaf_extent(const Segments& s, int leaf_size) {
   if (n == 0) return 0;
   Points mid;
   const std::vector<Keyed> sorted = sorted_midpoint_keys(s, mid);
-  std::vector<uint64_t> keys(n);
-  for (size_t i = 0; i < n; ++i) keys[i] = sorted[i].key;
   // The Octree's splitting rule, depth first: only the leaves' ranges are needed.
   struct Range {
     int begin, end, level;
@@ -441,7 +442,7 @@ double median_leaf_extent(const Segments& s, int leaf_size) {
     if (r.end - r.begin > leaf_size && r.level < kMaxLevel) {
       const int shift = 3 * (kBits - 1 - r.level);
       for (int b = r.begin; b < r.end;) {
-        const int k = octant_end(keys.data(), b, r.end, shift);
+        const int k = octant_end(sorted.data(), b, r.end, shift);
         stack.push_back({b, k, r.level + 1});
         b = k;
       }

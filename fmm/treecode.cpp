@@ -170,8 +170,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
 
   // Traversal, one target block at a time.
   t0 = Clock::now();
-  const Acceptance mac{params_.theta, core_distance_factor(kernel_, params_.core_epsilon), params_.min_far_size,
-                       cut_core_factor(kernel_, params_.tolerance)};
+  const Acceptance mac = make_acceptance(kernel_, params_);
   long far_evaluations = 0, near_pairs = 0, far_terms = 0;
   const long nb = blocks.blocks();
   const long m = static_cast<long>(targets.cols());

@@ -174,6 +174,14 @@ struct Acceptance {
   }
 };
 
+/// The acceptance of either fast evaluator's resolved parameters (TreecodeParameters or
+/// FmmParameters: theta, core_epsilon, min_far_size, tolerance) for `kernel`.
+template <class Parameters>
+Acceptance make_acceptance(const SegmentKernel& kernel, const Parameters& p) {
+  return Acceptance{p.theta, core_distance_factor(kernel, p.core_epsilon), p.min_far_size,
+                    cut_core_factor(kernel, p.tolerance)};
+}
+
 /// Depth-first walk of `tree` for the targets in `s`: calls visitor.far(cell) for accepted cells
 /// of at least mac.min_far_size segments, visitor.near(cell) for smaller accepted cells and for
 /// leaves that are not accepted (a cell's segments are contiguous, so near works on any cell);
