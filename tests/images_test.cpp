@@ -103,6 +103,28 @@ TEST(ImagePlane, AWingOverTheGroundIsTheWingBesideItsMirrorImage) {
   EXPECT_GT(lift_over, 1.1 * free.surface_loads[0].force.z());
 }
 
+TEST(ImagePlane, APanelledGroundGivesTheImagePlanesGroundEffect) {
+  // cases/ground-effect: the AR-4 wing at h/c = 0.5 over the image plane, and over a panelled
+  // ground instead (ground-box.obj, a closed box 0.05 thick with 0.2-chord cells under the wing;
+  // docs/ground-effect.md has the refinement). The two model the same flow in different ways, so
+  // the panelled wing's lift must carry the images' ground effect: measured 0.6 % off the increment
+  // over free flight (CL 0.4090 against 0.4085, free 0.3220); a ground image with the wrong
+  // circulation sign or at the wrong height misses by far more than the 3 % allowed.
+  const fastwake_test::ScratchCase sc("images_panelled");
+  const fs::path folder = fs::path(FASTWAKE_SOURCE_DIR) / "cases/ground-effect";
+  const std::vector<std::string> quiet{"output.vtk=false"};
+  const double images = sc.run(folder / "wing-ground.toml", "images", quiet).total.CL;
+  std::vector<std::string> far = quiet;
+  far.push_back("ground.height=-1e4");
+  const double free = sc.run(folder / "wing-ground.toml", "free", far).total.CL;
+  const RunReport panelled = sc.run(folder / "wing-panelled.toml", "panelled");
+  ASSERT_EQ(panelled.groups.size(), 2u);
+  ASSERT_EQ(panelled.groups[0].name, "wing");
+  const double wing = panelled.groups[0].c.CL;
+  EXPECT_GT(images - free, 0.2 * free);  // a strong ground effect: +27 %
+  EXPECT_LT(std::abs(wing - images), 0.03 * (images - free)) << "panelled " << wing << ", images " << images;
+}
+
 TEST(ImagePlane, AHalfWingOnItsSymmetryPlaneIsTheWholeWing) {
   // Half the span (y from 0 to 4, 12 uniform strips) on the plane y = 0 against the whole wing
   // (y from −4 to 4, 24 strips, the same nodes on y ≥ 0): half the unknowns, the same lift.
