@@ -1023,17 +1023,15 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
 
   const toml::table* ground_table = top.table("ground");
   const toml::table* symmetry_table = top.table("symmetry");
-  if (ground_table && symmetry_table)
-    throw InputError(ctx.file + ":" + std::to_string(line_of(*symmetry_table)) +
-                     ": key 'symmetry': one image plane per case: [ground] or [symmetry], not both");
   if (ground_table) {
     Reader r(*ground_table, "ground", ctx, line_of(*ground_table));
     ImagePlane g;
+    std::string key;
     if (ground_table->get("height")) {
       for (const char* k : {"point", "normal"})
         if (ground_table->get(k)) r.fail(ground_table->get(k), k, "give either height (the plane z = height) or point and normal, not both");
       g.point = Vec3(0, 0, r.number("height", 0.0, [](double v) { return std::isfinite(v); }, "a finite height"));
-      c.image_key = "ground.height";
+      key = "ground.height";
       r.find("point");
       r.find("normal");
     } else {
@@ -1042,10 +1040,9 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
       const Vec3 n = r.vec3("normal", Vec3::UnitZ());
       if (!(n.norm() > 0)) r.fail(ground_table->get("normal"), "normal", "expected a non-zero vector");
       g.normal = n.normalized();
-      c.image_key = "ground.point";
+      key = "ground.point";
     }
-    c.image = g;
-    c.image_line = line_of(*ground_table);
+    c.images.push_back({g, line_of(*ground_table), key});
     r.finish();
   }
   if (symmetry_table) {
@@ -1054,9 +1051,13 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     ImagePlane m;
     m.symmetry = true;
     m.normal = plane == "xz" ? Vec3::UnitY() : plane == "yz" ? Vec3::UnitX() : Vec3::UnitZ();
-    c.image = m;
-    c.image_line = line_of(*symmetry_table);
-    c.image_key = "symmetry.plane";
+    // With a ground, the images of images must close: in perpendicular planes they do (the
+    // reflections commute, three images), at any other angle they would go on without end.
+    if (!c.images.empty() && !(std::abs(c.images[0].plane.normal.dot(m.normal)) <= 1e-12))
+      r.fail(symmetry_table->get("plane"), "plane",
+             "expected a symmetry plane perpendicular to the ground, so that the images close (three of "
+             "them); the plane " + plane + " is not");
+    c.images.push_back({m, line_of(*symmetry_table), "symmetry.plane"});
     r.finish();
   }
 

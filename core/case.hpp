@@ -135,11 +135,15 @@ struct CaseSpec {
   GmresPreconditioner gmres_preconditioner = GmresPreconditioner::NearField;  ///< solver.gmres.preconditioner
   double gmres_near_radius = 3.0;        ///< solver.gmres.near_radius (mean panel sizes)
   ViscousOptions viscous;                ///< [solver.viscous] (surfaces with viscous_correction)
-  /// [ground] or [symmetry]: the image plane (for [symmetry] the normal's side is set from the
-  /// surfaces by build_configuration), the line of its table and the key its errors name.
-  std::optional<ImagePlane> image;
-  int image_line = 0;
-  std::string image_key;
+  /// [ground] and [symmetry]: the image planes, the ground first (for [symmetry] the normal's side
+  /// is set from the surfaces by build_configuration), each with the line of its table and the key
+  /// its errors name.
+  struct ImageSpec {
+    ImagePlane plane;
+    int line = 0;
+    std::string key;
+  };
+  std::vector<ImageSpec> images;
   SegmentKernel kernel;                  ///< solver.core_model, solver.vatistas_n
   double core_radius = 0.0;              ///< solver.core_radius (length)
   std::optional<double> wake_core_radius;  ///< solver.wake_core_radius (default core_radius)

@@ -82,13 +82,17 @@ namespace {
 // fill_segments() of the first `count` segments of sys.
 void fill_first(const VortexSystem& sys, size_t count, const Eigen::VectorXd& G, const CoreRadii& cores,
                 Segments& out) {
-  out.resize(sys.image ? 2 * count : count);
+  const int images = sys.images.count();
+  out.resize(static_cast<size_t>(1 + images) * count);
   for (size_t i = 0; i < count; ++i) {
     const VortexSystem::Segment& s = sys.segments[i];
     const double g = (s.plus >= 0 ? G(s.plus) : 0.0) - (s.minus >= 0 ? G(s.minus) : 0.0);
     const double rc = sys.is_bound(s.plus) ? cores.bound : cores.wake_at(s.age);
-    out.set(i, sys.nodes.col(s.a), sys.nodes.col(s.b), g, rc);
-    if (sys.image) out.set(count + i, sys.image->reflect(sys.nodes.col(s.a)), sys.image->reflect(sys.nodes.col(s.b)), -g, rc);
+    const Vec3 a = sys.nodes.col(s.a), b = sys.nodes.col(s.b);
+    out.set(i, a, b, g, rc);
+    for (int k = 1; k <= images; ++k)
+      out.set(static_cast<size_t>(k) * count + i, sys.images.reflect(k, a), sys.images.reflect(k, b),
+              sys.images.reversed(k) ? -g : g, rc);
   }
 }
 

@@ -6,6 +6,7 @@
 // Global ring numbering: the bound rings of lattice 0, 1, … first, then the wake rings of wake
 // 0, 1, …. Global nodes: lattice nodes, then wake nodes, in the same order.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -43,6 +44,34 @@ struct ImagePlane {
   double distance(const Vec3& x) const { return (x - point).dot(normal); }
 };
 
+/// The image planes of a configuration: none, one (a ground or a symmetry plane), or a symmetry
+/// plane with a ground perpendicular to it (half a symmetric aircraft near the ground).
+/// Reflections in perpendicular planes commute, so a segment's images are its reflections in every
+/// non-empty subset of the planes, 1 or 3 of them; each reflection reverses the circulation, so
+/// the image in both planes has the segment's own.
+struct ImagePlanes {
+  std::vector<ImagePlane> planes;  ///< at most 2, and then perpendicular (read_case checks)
+
+  bool empty() const { return planes.empty(); }
+  /// Images per segment: 2^planes − 1.
+  int count() const { return (1 << planes.size()) - 1; }
+  /// Image k ∈ [1, count()]: x reflected in every plane i whose bit 1 << i is set in k.
+  Vec3 reflect(int k, const Vec3& x) const {
+    Vec3 y = x;
+    for (size_t i = 0; i < planes.size(); ++i)
+      if (k & (1 << i)) y = planes[i].reflect(y);
+    return y;
+  }
+  /// Whether image k is made of an odd number of reflections (its circulation reversed).
+  bool reversed(int k) const { return std::popcount(static_cast<unsigned>(k)) % 2 == 1; }
+  /// The symmetry plane, or null.
+  const ImagePlane* symmetry() const {
+    for (const ImagePlane& p : planes)
+      if (p.symmetry) return &p;
+    return nullptr;
+  }
+};
+
 struct VortexSystem {
   struct Segment {
     int a = -1, b = -1;         ///< global node indices, a→b in the loop direction of `plus`
@@ -65,26 +94,28 @@ struct VortexSystem {
   int num_wake_nodes = 0;
   int num_wake_segments = 0;
 
-  /// With an image plane, fill_segments() and fill_bound_segments() append every segment's image
-  /// after the segments themselves (2× as many), and assemble_influence() adds the images' share.
-  std::optional<ImagePlane> image;
+  /// With image planes, fill_segments() and fill_bound_segments() append every segment's images
+  /// after the segments themselves (image k of every segment after image k − 1's: 2× or 4× as many
+  /// in all), and assemble_influence() adds the images' share.
+  ImagePlanes images;
 
   bool is_bound(int ring) const { return ring >= 0 && ring < num_bound_rings; }
   /// Whether segment e lies in a symmetry plane (a half wing's root edge): it and its image are the
   /// same line with opposite circulations, an interior edge of the whole configuration whose net
   /// circulation is zero, so the loads leave it out.
   bool in_symmetry_plane(const Segment& e) const {
-    if (!image || !image->symmetry) return false;
+    const ImagePlane* m = images.symmetry();
+    if (!m) return false;
     const Vec3 a = nodes.col(e.a), b = nodes.col(e.b);
     const double tol = 1e-12 * std::max(1.0, (b - a).norm());
-    return std::abs(image->distance(a)) <= tol && std::abs(image->distance(b)) <= tol;
+    return std::abs(m->distance(a)) <= tol && std::abs(m->distance(b)) <= tol;
   }
 
   /// Copies the wakes' node positions (the same wakes, same sizes, as at build time) into `nodes`.
   void update_wake_nodes(const std::vector<WakeStrip>& wakes);
 
   /// SoA segments with net circulations G[plus] − G[minus] (G: one entry per global ring) and the
-  /// core radii of `cores`, then (with `image`) their images in the same order.
+  /// core radii of `cores`, then (with `images`) their images in the same order, image by image.
   void fill_segments(const Eigen::VectorXd& G, const CoreRadii& cores, Segments& out) const;
   /// fill_segments() of the bound segments alone: the first segments.size() − num_wake_segments,
   /// the lattices' edges (trailing edges included), listed before every wake segment.

@@ -174,9 +174,10 @@ StepCoefficients step_coefficients(const Snapshot& st, const Configuration& cfg,
     gc.name = g;
     // With a symmetry plane a wing group is the whole wing (its half and the mirror half); a rotor's
     // image is another rotor, its mirror twin, so rotor groups (and sums) stay the modelled ones.
-    const bool whole = cfg.image && cfg.image->symmetry && !rotor && !cfg.sum(g);
+    const ImagePlane* symmetry = cfg.images.symmetry();
+    const bool whole = symmetry && !rotor && !cfg.sum(g);
     ForceMoment shown = fm;
-    if (whole) shown += mirrored(fm, *cfg.image, ref.point);
+    if (whole) shown += mirrored(fm, *symmetry, ref.point);
     gc.c = wind_axes(to_coefficients(shown, ref), freestream);
     if (cfg.rotor_sum(g)) {
       gc.rotor = true;
@@ -202,7 +203,7 @@ StepCoefficients step_coefficients(const Snapshot& st, const Configuration& cfg,
     }
     out.groups.push_back(gc);
   }
-  if (cfg.image && cfg.image->symmetry) total += mirrored(total, *cfg.image, ref.point);
+  if (const ImagePlane* symmetry = cfg.images.symmetry()) total += mirrored(total, *symmetry, ref.point);
   out.total = wind_axes(to_coefficients(total, ref), freestream);
   return out;
 }

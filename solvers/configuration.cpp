@@ -163,12 +163,12 @@ std::pair<double, double> distance_range(const Surface& s, const std::vector<Fra
   return {lo, hi};
 }
 
-/// The case's image plane, checked against the placed surfaces: a ground must have every surface
+/// One of the case's image planes, checked against the placed surfaces: a ground must have every surface
 /// strictly on its normal's side; a symmetry plane every surface on one side (touching allowed: a
 /// half wing's root), its normal turned towards them.
-ImagePlane placed_image_plane(const CaseSpec& c, const Configuration& cfg) {
-  ImagePlane plane = *c.image;
-  const std::string at = c.file.string() + ":" + std::to_string(c.image_line) + ": key '" + c.image_key + "': ";
+ImagePlane placed_image_plane(const CaseSpec::ImageSpec& image, const CaseSpec& c, const Configuration& cfg) {
+  ImagePlane plane = image.plane;
+  const std::string at = c.file.string() + ":" + std::to_string(image.line) + ": key '" + image.key + "': ";
   double lo = INFINITY, hi = -INFINITY, size = 0;
   std::string lowest, highest;
   for (size_t i = 0; i < cfg.surfaces.size(); ++i) {
@@ -236,7 +236,7 @@ Configuration build_configuration(const CaseSpec& c) {
   for (const GroupSum& g : c.group_sums) cfg.groups.push_back(g.name);
   cfg.excluded = c.total_excludes;
   cfg.hub_moments = c.hub_moments;
-  if (c.image) cfg.image = placed_image_plane(c, cfg);
+  for (const CaseSpec::ImageSpec& image : c.images) cfg.images.planes.push_back(placed_image_plane(image, c, cfg));
   return cfg;
 }
 
@@ -360,7 +360,9 @@ UnsteadyOptions unsteady_options(const CaseSpec& c, const TimeSettings& ts, cons
   o.linear = resolved_linear(c);
   o.force = c.force_method;
   o.viscous = c.viscous;
-  o.image = cfg ? cfg->image : c.image;
+  if (cfg) o.images = cfg->images;
+  else
+    for (const CaseSpec::ImageSpec& image : c.images) o.images.planes.push_back(image.plane);
   return o;
 }
 
@@ -381,7 +383,7 @@ SteadyOptions steady_options(const CaseSpec& c, const Configuration& cfg, const 
   o.linear = resolved_linear(c);
   o.force = c.force_method;
   o.viscous = c.viscous;
-  o.image = cfg.image;
+  o.images = cfg.images;
   return o;
 }
 

@@ -36,9 +36,9 @@ struct Configuration {
   std::vector<GroupSum> sums;       ///< groups made of other groups (loads.sum)
   std::vector<std::string> excluded;  ///< groups the totals leave out (loads.exclude_from_total)
   bool hub_moments = false;           ///< rotor groups' moments about their hub centres too (loads.hub_moments)
-  /// The case's ground or symmetry plane, its normal towards the surfaces (build_configuration
-  /// checks that they are on one side of it).
-  std::optional<ImagePlane> image;
+  /// The case's ground and symmetry planes, their normals towards the surfaces (build_configuration
+  /// checks that they are on one side of each).
+  ImagePlanes images;
 
   /// The sum group named `group`, or null.
   const GroupSum* sum(const std::string& group) const;
@@ -79,7 +79,7 @@ std::vector<FrameChain> frame_chains(const Configuration& cfg);
 
 /// The solvers' options of a case, every default resolved.
 SteadyOptions steady_options(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref);
-/// With `cfg`, its image plane too (else the case's, as read).
+/// With `cfg`, its image planes too (else the case's, as read).
 UnsteadyOptions unsteady_options(const CaseSpec& c, const TimeSettings& time, const Configuration* cfg = nullptr);
 
 /// What the fast evaluator `kind` derives from `o` (order, θ, leaf size, core ε).

@@ -131,8 +131,8 @@ void describe_solver(std::ostream& os, const CaseSpec& c) {
   os << "  lattice " << to_string(c.lattice) << ", evaluator " << to_string(c.evaluator) << ", linear "
      << to_string(c.linear) << ", core " << to_string(c.kernel.model) << " (n = " << c.kernel.vatistas_n
      << ", rc = " << c.core_radius << ", wake rc = " << c.wake_core_radius.value_or(c.core_radius) << ")\n";
-  if (c.image) {
-    const ImagePlane& p = *c.image;
+  for (const CaseSpec::ImageSpec& image : c.images) {
+    const ImagePlane& p = image.plane;
     if (p.symmetry)
       os << "  symmetry plane through the origin, normal " << p.normal.transpose()
          << ": every segment has its mirror image; totals and wing groups include the mirror half\n";
@@ -140,6 +140,7 @@ void describe_solver(std::ostream& os, const CaseSpec& c) {
       os << "  ground plane through " << p.point.transpose() << ", normal " << p.normal.transpose()
          << ": every segment has its image; wake nodes crossing it go back to their mirror positions\n";
   }
+  if (c.images.size() == 2) os << "  both planes: every segment has three images\n";
   if (c.force_method == ForceMethod::Pressure &&
       std::any_of(c.surfaces.begin(), c.surfaces.end(), [](const SurfaceSpec& s) { return s.is_rotor() && s.section.polar; }))
     os << "  note: loads.force = \"pressure\" with a blade polar: the induced torque carries the normal force's tilt "

@@ -9,8 +9,8 @@ void assemble_influence(const SegmentKernel& kernel, const VortexSystem& sys, co
                         Eigen::MatrixXd& A) {
   if (static_cast<int>(ring_to_column.size()) != sys.num_rings)
     throw std::invalid_argument("assemble_influence: ring_to_column needs one entry per ring");
-  // With an image plane each segment's image (reflected, circulation reversed) follows it, in the
-  // same columns with the opposite sign: one column sums a ring and its image.
+  // With image planes each segment's images follow it in the same columns: one column sums a ring
+  // and its images.
   struct Item {
     Vec3 a, b;
     int plus, minus;
@@ -23,9 +23,14 @@ void assemble_influence(const SegmentKernel& kernel, const VortexSystem& sys, co
     const int cm = s.minus >= 0 ? ring_to_column[static_cast<size_t>(s.minus)] : -1;
     if (cp == cm) continue;  // both known, or the same unknown on both sides: no net influence
     const double rc = sys.is_bound(s.plus) ? rc_bound : rc_wake;
-    items.push_back({sys.nodes.col(s.a), sys.nodes.col(s.b), cp, cm, rc});
-    // The image a' → b' with −Γ is the segment b' → a' with +Γ.
-    if (sys.image) items.push_back({sys.image->reflect(sys.nodes.col(s.b)), sys.image->reflect(sys.nodes.col(s.a)), cp, cm, rc});
+    const Vec3 a = sys.nodes.col(s.a), b = sys.nodes.col(s.b);
+    items.push_back({a, b, cp, cm, rc});
+    // An image a' → b' with −Γ is the segment b' → a' with +Γ.
+    for (int k = 1; k <= sys.images.count(); ++k) {
+      const Vec3 ka = sys.images.reflect(k, a), kb = sys.images.reflect(k, b);
+      if (sys.images.reversed(k)) items.push_back({kb, ka, cp, cm, rc});
+      else items.push_back({ka, kb, cp, cm, rc});
+    }
   }
   const Eigen::Index rows = control_points.cols();
 #pragma omp parallel for schedule(dynamic, 16)

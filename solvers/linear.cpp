@@ -27,15 +27,21 @@ InfluenceOperator::InfluenceOperator(VelocityEvaluator& evaluator, const VortexS
     items_.push_back({cp, cm});
     kept.push_back(&s);
   }
-  // With an image plane, each kept segment's image b' → a' (the image's −Γ as +Γ reversed) follows it.
-  per_ = sys.image ? 2 : 1;
+  // With image planes, each kept segment's images follow it, those with reversed circulation
+  // walked the other way (b' → a' with +Γ), so that every copy takes the segment's own Γ.
+  const int images = sys.images.count();
+  per_ = static_cast<size_t>(1 + images);
   const size_t per = per_;
   segs_.resize(per * kept.size());
   for (size_t i = 0; i < kept.size(); ++i) {
     const Vec3 a = sys.nodes.col(kept[i]->a), b = sys.nodes.col(kept[i]->b);
     const double rc = sys.is_bound(kept[i]->plus) ? rc_bound : rc_wake;
     segs_.set(per * i, a, b, 0.0, rc);
-    if (sys.image) segs_.set(per * i + 1, sys.image->reflect(b), sys.image->reflect(a), 0.0, rc);
+    for (int k = 1; k <= images; ++k) {
+      const Vec3 ka = sys.images.reflect(k, a), kb = sys.images.reflect(k, b);
+      if (sys.images.reversed(k)) segs_.set(per * i + k, kb, ka, 0.0, rc);
+      else segs_.set(per * i + k, ka, kb, 0.0, rc);
+    }
   }
   plan_ = evaluator.plan(segs_, cps_);
 }

@@ -16,7 +16,7 @@ void build_lattices(SteadySolution& sol, const Vec3& freestream, const SteadyOpt
                                                               : WakeStrip{});
   }
   sol.system = build_vortex_system(sol.lattices, sol.wakes);
-  sol.system.image = opt.image;
+  sol.system.images = opt.images;
 }
 
 /// Columns: bound ring g → g; wake ring (0, k) of surface s → the bound ring it leaves from.

@@ -29,7 +29,7 @@ struct SteadyOptions {
   LinearOptions linear;      ///< lu (pinned on closed surfaces) or gmres
   ForceMethod force = ForceMethod::Pressure;  ///< lifting surfaces' loads (core/loads.hpp)
   ViscousOptions viscous;    ///< the viscous correction's iteration (core/sections.hpp)
-  std::optional<ImagePlane> image;  ///< a ground or symmetry plane (core/vortex_system.hpp)
+  ImagePlanes images;        ///< ground and symmetry planes (core/vortex_system.hpp)
 };
 
 struct SteadySolution {

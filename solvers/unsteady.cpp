@@ -97,7 +97,7 @@ void UnsteadySolver::place_surfaces() {
 
 void UnsteadySolver::rebuild_system() {
   system_ = build_vortex_system(lattices_, wakes_);
-  system_.image = opt_.image;
+  system_.images = opt_.images;
 }
 
 int UnsteadySolver::wake_nodes() const {
@@ -228,11 +228,11 @@ void UnsteadySolver::convect_wake(const Points& u) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   Points x = convect(opt_.convection, opt_.dt, all_wake_nodes(), u, field, &history);
-  // A node that a step carried across the image plane goes back to its mirror position (the image
+  // A node that a step carried across an image plane goes back to its mirror position (the image
   // of its path): the plane's normal velocity is zero, only the finite step crosses it.
-  if (opt_.image)
+  for (const ImagePlane& plane : opt_.images.planes)
     for (Eigen::Index i = 0; i < x.cols(); ++i)
-      if (opt_.image->distance(x.col(i)) < 0) x.col(i) = opt_.image->reflect(x.col(i));
+      if (plane.distance(x.col(i)) < 0) x.col(i) = plane.reflect(x.col(i));
   times_.seconds["convect"] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - field_s;
   if (opt_.convection == Convection::AdamsBashforth2) {
     Eigen::Index o = 0;

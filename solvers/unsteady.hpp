@@ -60,9 +60,9 @@ struct UnsteadyOptions {
   ForceMethod force = ForceMethod::Pressure;
   /// The iteration of the viscous correction (surfaces with viscous_correction; core/sections.hpp).
   ViscousOptions viscous;
-  /// A ground or symmetry plane: every segment gets its image (core/vortex_system.hpp); wake nodes
-  /// convected across it are put back at their mirror positions.
-  std::optional<ImagePlane> image;
+  /// Ground and symmetry planes: every segment gets its images (core/vortex_system.hpp); wake
+  /// nodes convected across a plane are put back at their mirror positions.
+  ImagePlanes images;
 };
 
 /// Frames from the outermost (e.g. an aircraft) to the innermost (the rotor hub) of one surface.

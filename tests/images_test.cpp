@@ -52,14 +52,14 @@ TEST(ImagePlane, ASegmentAndItsImageInduceNoFlowThroughThePlane) {
   ImagePlane ground;
   ground.point = Vec3(0, 0, -0.4);
   SteadyOptions opt = options();
-  opt.image = ground;
+  opt.images.planes = {ground};
   ReferenceValues ref;
   ref.area = 8;
   const SteadySolution sol = solve_steady({make_flat_plate(plate(8, 16), "w", "w")}, Vec3(1, 0, 0), opt, ref);
   Segments with, without;
   sol.system.fill_segments(sol.G, {0, 0}, with);
   VortexSystem alone = sol.system;
-  alone.image.reset();
+  alone.images.planes.clear();
   alone.fill_segments(sol.G, {0, 0}, without);
   ASSERT_EQ(with.size(), 2 * without.size());
   Points x(3, 50);
@@ -88,7 +88,7 @@ TEST(ImagePlane, AWingOverTheGroundIsTheWingBesideItsMirrorImage) {
   for (Eigen::Index k = 0; k < image.mesh.nodes.cols(); ++k) image.mesh.nodes.col(k) = ground.reflect(image.mesh.nodes.col(k));
   const SteadySolution pair = solve_steady({wing, image}, Vec3(1, 0, 0), opt, ref);
   const SteadySolution free = solve_steady({wing}, Vec3(1, 0, 0), opt, ref);
-  opt.image = ground;
+  opt.images.planes = {ground};
   const SteadySolution over = solve_steady({wing}, Vec3(1, 0, 0), opt, ref);
   const Eigen::Index n = wing.mesh.panels.cols();
   ASSERT_EQ(over.system.num_bound_rings, n);
@@ -149,6 +149,43 @@ TEST(ImagePlane, AHalfWingOnItsSymmetryPlaneIsTheWholeWing) {
   const RunReport whole_kj = sc.run(whole_file, "whole-kj", kj), half_kj = sc.run(half_file, "half-kj", kj);
   EXPECT_NEAR(half_kj.total.CL, whole_kj.total.CL, 1e-10 * whole_kj.total.CL);
   EXPECT_NEAR(half_kj.total.CD, whole_kj.total.CD, 1e-8 * whole_kj.total.CD);
+}
+
+TEST(ImagePlane, AHalfWingOverTheGroundIsTheWholeWingOverIt) {
+  // [ground] and [symmetry] together: every segment has three images (in the ground, in the
+  // symmetry plane, and in both, the last with the segment's own circulation). The half wing over
+  // the ground must give the whole wing's loads over it, with half the unknowns: steady (dense LU,
+  // and GMRES through the FMM product) and unsteady (a free wake shed for 12 steps).
+  const fastwake_test::ScratchCase sc("images_two_planes");
+  const std::string head =
+      "[freestream]\nvelocity = [1.0, 0.0, 0.0]\n[reference]\narea = 8.0\npoint = [0.25, 0.0, 0.0]\n"
+      "[output]\nvtk = false\n[solver]\ncore_model = \"none\"\nconvection = \"euler\"\n[wake]\nlength = 240.0\n"
+      "[ground]\nheight = -0.5\n";
+  const std::string steady = "[simulation]\ntype = \"steady\"\n", unsteady = "[simulation]\ntype = \"unsteady\"\ndt = 0.125\nsteps = 12\n";
+  const std::string wing = "[[surface]]\nname = \"w\"\nchord = 1.0\nalpha_deg = 5.0\nspanwise_spacing = \"uniform\"\n";
+  const std::string whole = wing + "span = 8.0\nspanwise_panels = 16\n";
+  const std::string half = "[symmetry]\nplane = \"xz\"\n" + wing + "span = 4.0\nspanwise_panels = 8\norigin = [0.0, 2.0, 0.0]\n";
+  const std::vector<std::string> gmres{"solver.linear=\"gmres\"", "solver.gmres.matvec=\"fmm\"", "solver.fmm.tolerance=1e-9"};
+  struct Pair {
+    const char* label;
+    std::string kind;
+    std::vector<std::string> sets;
+    double tol;
+  };
+  for (const Pair& p : {Pair{"lu", steady, {}, 1e-10}, Pair{"gmres", steady, gmres, 1e-7}, Pair{"unsteady", unsteady, {}, 1e-9}}) {
+    const std::string tag = p.label;
+    const RunReport w = sc.run(sc.write(tag + "-whole.toml", p.kind + head + whole), tag + "-whole", p.sets);
+    const RunReport h = sc.run(sc.write(tag + "-half.toml", p.kind + head + half), tag + "-half", p.sets);
+    EXPECT_EQ(2 * h.bound_panels, w.bound_panels) << tag;
+    EXPECT_NEAR(h.total.CL, w.total.CL, p.tol * w.total.CL) << tag;
+    EXPECT_NEAR(h.total.CD, w.total.CD, 10 * p.tol * w.total.CD) << tag;
+    EXPECT_NEAR(h.total.body.CM.y(), w.total.body.CM.y(), 10 * p.tol * std::abs(w.total.body.CM.y())) << tag;
+  }
+  // And the ground matters here: the whole wing without it lifts 20 % less.
+  const std::string free = head.substr(0, head.find("[ground]"));
+  const RunReport out = sc.run(sc.write("free.toml", steady + free + whole), "free");
+  const RunReport in = sc.run(sc.write("lu-whole-again.toml", steady + head + whole), "in");
+  EXPECT_GT(in.total.CL, 1.2 * out.total.CL);
 }
 
 /// A scratch folder with a hovering rotor case (2 blades, R = 1, Ω = 1, 3 revolutions) plus `extra`.
@@ -216,7 +253,7 @@ TEST(ImagePlane, AClosedBodyNearTheGroundSolvesAlikeWithLuAndMatrixFreeGmres) {
   EXPECT_NEAR(lu.total.body.CF.x(), 0.0, 1e-10);  // d'Alembert: still no drag
 }
 
-TEST(ImagePlane, PlanesThatCutTheSurfacesOrTwoPlanesAreRefused) {
+TEST(ImagePlane, PlanesThatCutTheSurfacesOrDoNotCloseAreRefused) {
   const RotorCase rc("images_errors");
   auto error_of = [&](const std::string& extra) -> std::string {
     try {
@@ -233,8 +270,10 @@ TEST(ImagePlane, PlanesThatCutTheSurfacesOrTwoPlanesAreRefused) {
   // A ground tilted by 30° about x, 0.4 R below the hub: the blade tips reach it at some azimuth.
   m = error_of("[ground]\npoint = [0.0, 0.0, -0.4]\nnormal = [0.0, 0.5, 0.866]\n");
   EXPECT_NE(m.find("key 'ground.point'"), std::string::npos) << m;
-  m = error_of("[ground]\nheight = -1.0\n[symmetry]\nplane = \"xz\"\n");
-  EXPECT_NE(m.find("r.toml:24: key 'symmetry': one image plane per case"), std::string::npos) << m;
+  // A symmetry plane parallel to the ground (or at any angle but 90° to it): no finite set of images.
+  m = error_of("[ground]\nheight = -1.0\n[symmetry]\nplane = \"xy\"\n");
+  EXPECT_NE(m.find("r.toml:25: key 'symmetry.plane': expected a symmetry plane perpendicular to the ground"),
+            std::string::npos) << m;
   m = error_of("[symmetry]\nplane = \"xz\"\n");
   EXPECT_NE(m.find("key 'symmetry.plane': the surfaces lie on both sides of the symmetry plane"), std::string::npos) << m;
   EXPECT_EQ(error_of("[ground]\nheight = -0.5\n"), "");
