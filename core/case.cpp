@@ -915,6 +915,11 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
   c.file = file;
   Reader top(root, "", ctx, 0);
   int freestream_line = 0;
+  struct {
+    std::optional<double> advance_ratio, climb_ratio;
+    int line = 0;
+    std::string key;
+  } flight;
 
   if (const toml::table* t = top.table("simulation")) {
     Reader r(*t, "simulation", ctx, line_of(*t));
@@ -940,6 +945,18 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     c.freestream = r.vec3("velocity", c.freestream);
     c.freestream_given = t->get("velocity") != nullptr;
     freestream_line = t->get("velocity") ? line_of(*t->get("velocity")) : line_of(*t);
+    // The flight condition of the first rotor instead of a velocity (resolved below, once its
+    // tip speed is known).
+    const auto finite = [](double v) { return std::isfinite(v); };
+    flight.advance_ratio = r.optional_number("advance_ratio", [](double v) { return v >= 0 && v <= 10; }, "a number in [0, 10]");
+    flight.climb_ratio = r.optional_number("climb_ratio", finite, "a finite number");
+    for (const char* k : {"advance_ratio", "climb_ratio"})
+      if (const toml::node* n = t->get(k)) {
+        flight.line = line_of(*n);
+        flight.key = std::string("freestream.") + k;
+        if (c.freestream_given)
+          r.fail(n, k, "give either velocity or the rotor's advance_ratio and climb_ratio, not both");
+      }
     c.density = r.number("density", 1.0, positive, "a positive density");
     c.kinematic_viscosity = r.optional_number("kinematic_viscosity", positive, "a positive kinematic viscosity (length²/time)");
     r.finish();
@@ -1212,6 +1229,17 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     return line > 0 ? ctx.file + ":" + std::to_string(line) : ctx.file;
   };
   if (!c.freestream_given && c.has_rotor()) c.freestream = Vec3::Zero();  // rotors default to hover
+  if (flight.advance_ratio || flight.climb_ratio) {
+    const auto rotor = std::find_if(c.surfaces.begin(), c.surfaces.end(), [](const SurfaceSpec& s) { return s.is_rotor(); });
+    if (rotor == c.surfaces.end())
+      throw InputError(ctx.file + ":" + std::to_string(flight.line) + ": key '" + flight.key +
+                       "': a ratio to a rotor's tip speed, but the case has no rotor; give freestream.velocity");
+    // Flight along +x, climbing along +z, at these ratios to the first rotor's tip speed ΩR.
+    const double tip = rotor->rotor.omega * rotor->rotor.params.radius;
+    c.freestream = Vec3(0.0 - tip * flight.advance_ratio.value_or(0.0), 0.0, 0.0 - tip * flight.climb_ratio.value_or(0.0));
+    c.freestream_given = true;
+    c.freestream_from_ratios = true;
+  }
   for (size_t i = 0; i < c.surfaces.size(); ++i) {
     const SectionSpec& sec = c.surfaces[i].section;
     if (sec.polar && sec.polar->by_reynolds() && !c.kinematic_viscosity)

@@ -109,6 +109,7 @@ struct CaseSpec {
 
   Vec3 freestream = Vec3(1, 0, 0);       ///< freestream.velocity (default [1,0,0]; [0,0,0] with rotors)
   bool freestream_given = false;
+  bool freestream_from_ratios = false;   ///< from freestream.advance_ratio / climb_ratio (the first rotor's ΩR)
   double density = 1.0;                  ///< freestream.density
   std::optional<double> kinematic_viscosity;  ///< freestream.kinematic_viscosity (needed by core growth)
 

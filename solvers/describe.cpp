@@ -199,7 +199,10 @@ std::string describe_case(const CaseSpec& c) {
   const bool unsteady = c.type == SimulationType::Unsteady;
   os << "case '" << c.name << "' (" << c.file.string() << "): "
      << (unsteady ? "unsteady free-wake vortex-lattice simulation" : "steady vortex-lattice solution") << "\n";
-  os << "  free stream " << c.freestream.transpose() << ", density " << c.density << "\n";
+  os << "  free stream " << c.freestream.transpose() << ", density " << c.density;
+  if (c.freestream_from_ratios)
+    os << " (from freestream.advance_ratio and climb_ratio: flight along +x, climb along +z, on the first rotor's tip speed)";
+  os << "\n";
   os << "  reference: V " << ref.velocity << ", area " << ref.area << ", length " << ref.length << ", point "
      << ref.point.transpose() << "\n";
   describe_solver(os, c);

@@ -464,6 +464,40 @@ TEST(Trim, NextCollectiveNeverRepeatsARunWhenTheThrustIsNotMonotonic) {
 namespace fastwake {
 namespace {
 
+TEST(ForwardFlight, AdvanceAndClimbRatiosSetTheFreeStreamFromTheTipSpeed) {
+  // freestream.advance_ratio and climb_ratio: V∞ = −ΩR (μ, 0, λ_c) of the first rotor, here
+  // R = 1.5 and 600 rpm (ΩR = 20π), read back from the run as the disc's μ and λ_c.
+  const fastwake_test::ScratchCase sc("forces_ratios");
+  const std::string rotor =
+      "[[surface]]\nname = \"rotor\"\ngenerator = \"rotor\"\nblades = 2\nradius = 1.5\nchord = 0.15\n"
+      "collective_deg = 8.0\nchordwise_panels = 2\nspanwise_panels = 4\nrpm = 600.0\ndpsi_deg = 30.0\n";
+  const std::string head = "[simulation]\ntype = \"unsteady\"\nrevolutions = 1\n[output]\nvtk = false\n[freestream]\n";
+  const fs::path file = sc.write("r.toml", head + "advance_ratio = 0.2\nclimb_ratio = -0.02\n" + rotor);
+  const CaseSpec c = read_case(file);
+  const double tip = 600.0 * 2 * kPi / 60 * 1.5;
+  EXPECT_NEAR(c.freestream.x(), -0.2 * tip, 1e-12 * tip);
+  EXPECT_EQ(c.freestream.y(), 0.0);
+  EXPECT_NEAR(c.freestream.z(), 0.02 * tip, 1e-12 * tip);
+  const RunReport r = sc.run(file, "out");
+  EXPECT_NEAR(r.groups.at(0).mu, 0.2, 1e-12);
+  EXPECT_NEAR(r.groups.at(0).lambda_c, -0.02, 1e-12);
+  // Bad inputs: a ratio to a tip speed without a rotor, and a velocity given as well.
+  auto error_of = [&](const std::string& text) -> std::string {
+    try {
+      read_case(sc.write("bad.toml", text));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string wing = "[[surface]]\nname = \"w\"\nspan = 4.0\nchord = 1.0\n";
+  std::string m = error_of("[freestream]\nadvance_ratio = 0.1\n" + wing);
+  EXPECT_NE(m.find("bad.toml:2: key 'freestream.advance_ratio': a ratio to a rotor's tip speed, but the case has no rotor"),
+            std::string::npos) << m;
+  m = error_of(head + "velocity = [-1.0, 0.0, 0.0]\nclimb_ratio = 0.1\n" + rotor);
+  EXPECT_NE(m.find("bad.toml:8: key 'freestream.climb_ratio': give either velocity or"), std::string::npos) << m;
+}
+
 TEST(ForwardFlight, WakeRowsFartherThanMaxDistanceAreDropped) {
   // The rotor at μ = 0.1 with wake.max_distance = D: the wake keeps only the rows that reach
   // within D of the blade's trailing edge (its nodes' centroid, at 0.6 R), while without the key
