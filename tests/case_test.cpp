@@ -330,7 +330,7 @@ TEST_F(CaseFile, UnknownTableAndUnrelatedKey) {
   EXPECT_HAS(m, (":7:"));
   EXPECT_HAS(m, ("unknown key 'freestream.banana'"));
   EXPECT_LACKS(m, ("did you mean")) << "no suggestion when nothing is close";
-  EXPECT_HAS(m, ("known keys here: density kinematic_viscosity velocity"));
+  EXPECT_HAS(m, ("known keys here: advance_ratio climb_ratio density kinematic_viscosity velocity"));
 }
 
 // --- wrong types -----------------------------------------------------------------------------------
