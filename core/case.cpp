@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <map>
 #include <sstream>
 
 #include <toml++/toml.h>
@@ -913,6 +914,11 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
 
   CaseSpec c;
   c.file = file;
+  {
+    std::ostringstream os;
+    os << root;  // the case with its overrides applied, as TOML (a checkpoint's identity of its case)
+    c.effective_toml = os.str();
+  }
   Reader top(root, "", ctx, 0);
   int freestream_line = 0;
   struct {
@@ -1083,6 +1089,9 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     c.vtk = r.boolean("vtk", true);
     c.vtk_every = static_cast<int>(r.integer("every", 1, 1, 1000000000));
     c.probes_average = r.boolean("probes_average", false);
+    c.checkpoint_every = static_cast<int>(r.integer("checkpoint_every", 0, 0, 1000000000));
+    if (c.checkpoint_every > 0 && c.type != SimulationType::Unsteady)
+      r.fail(t->get("checkpoint_every"), "checkpoint_every", "checkpoints are for unsteady cases (a steady case is one solve)");
     std::vector<Vec3> probes;
     if (const toml::node* pn = r.find("probes")) {
       const std::string key = "output.probes";
@@ -1289,6 +1298,41 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
                          "]; give every rotor a group of its own");
   }
   return c;
+}
+
+namespace {
+
+// Every leaf key of t as "path = value" (arrays of tables by index, other arrays whole).
+void flatten(const toml::table& t, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const toml::table* sub = v.as_table()) {
+      flatten(*sub, path, out);
+    } else if (const toml::array* a = v.as_array(); a && a->is_array_of_tables() && !a->empty()) {
+      for (size_t i = 0; i < a->size(); ++i) flatten(*a->get(i)->as_table(), path + "[" + std::to_string(i) + "]", out);
+    } else {
+      std::ostringstream os;
+      v.visit([&os](const auto& node) { os << node; });
+      out[path] = os.str();
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> case_differences(const std::string& before, const std::string& now) {
+  std::map<std::string, std::string> a, b;
+  flatten(toml::parse(before), "", a);
+  flatten(toml::parse(now), "", b);
+  std::vector<std::string> out;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) out.push_back(k + " (was " + v + ", now not given)");
+    else if (it->second != v) out.push_back(k + " (was " + v + ", now " + it->second + ")");
+  }
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) out.push_back(k + " (was not given, now " + v + ")");
+  return out;
 }
 
 }  // namespace fastwake

@@ -161,6 +161,10 @@ struct CaseSpec {
 
   bool vtk = true;                       ///< output.vtk
   int vtk_every = 1;                     ///< output.every
+  int checkpoint_every = 0;              ///< output.checkpoint_every (steps; 0: none)
+  /// The case file's tables with the --set overrides applied, as TOML text: what a checkpoint
+  /// records of its case, so that a restart against a changed case is refused (case_differences).
+  std::string effective_toml;
   Points probes;                         ///< output.probes, resolved to points (3×M; empty: none)
   bool probes_average = false;           ///< output.probes_average: probes.csv holds the window's mean
 
@@ -191,6 +195,10 @@ struct CaseSpec {
     return false;
   }
 };
+
+/// The keys whose values differ between two effective_toml texts, each as "key (was A, now B)"
+/// ("not given" for a key only one has), in key order.
+std::vector<std::string> case_differences(const std::string& before, const std::string& now);
 
 /// Reads and validates a case. `overrides` are "dotted.key=value" strings from --set, applied to
 /// the parsed TOML before validation (value parsed as TOML, else taken as a string).

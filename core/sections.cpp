@@ -145,3 +145,28 @@ void ViscousCorrection::record(int iterations, double residual) {
 }
 
 }  // namespace fastwake
+
+namespace fastwake {
+
+std::vector<double> ViscousCorrection::state() const {
+  std::vector<double> v;
+  for (const SectionStrip& s : strips_) v.insert(v.end(), {s.delta_alpha, s.alpha, s.cl_lattice, s.cl_polar, s.reynolds});
+  return v;
+}
+
+void ViscousCorrection::set_state(const std::vector<double>& v, const ViscousStats& stats) {
+  if (v.size() != 5 * strips_.size())
+    throw std::invalid_argument("viscous correction: state of " + std::to_string(v.size() / 5) + " strips, the case has " +
+                                std::to_string(strips_.size()));
+  for (size_t i = 0; i < strips_.size(); ++i) {
+    SectionStrip& s = strips_[i];
+    s.delta_alpha = v[5 * i];
+    s.alpha = v[5 * i + 1];
+    s.cl_lattice = v[5 * i + 2];
+    s.cl_polar = v[5 * i + 3];
+    s.reynolds = v[5 * i + 4];
+  }
+  stats_ = stats;
+}
+
+}  // namespace fastwake

@@ -96,6 +96,10 @@ class ViscousCorrection {
   /// Records one solve of `iterations` corrections ending at `residual` (for stats()).
   void record(int iterations, double residual);
   const ViscousStats& stats() const { return stats_; }
+  /// Every strip's Δα, α, cl_L, cl_polar and Re, strip after strip (a checkpoint's state).
+  std::vector<double> state() const;
+  /// Restores state() and the stats; throws std::invalid_argument for another number of strips.
+  void set_state(const std::vector<double>& strips, const ViscousStats& stats);
 
  private:
   std::vector<SectionStrip> strips_;

@@ -41,6 +41,9 @@ class CsvTable {
   void add_row(const std::string& first, const std::vector<double>& rest);
   std::string str() const;
   size_t columns() const { return header_.size(); }
+  /// The rows added so far, as written (a checkpoint keeps them), and their restoration.
+  const std::vector<std::string>& rows() const { return rows_; }
+  void set_rows(std::vector<std::string> rows) { rows_ = std::move(rows); }
 
  private:
   std::vector<std::string> header_;

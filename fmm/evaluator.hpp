@@ -5,6 +5,8 @@
 // or the FMM per evaluation.
 #include <cmath>
 #include <memory>
+#include <vector>
+#include <stdexcept>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -47,6 +49,13 @@ class VelocityEvaluator {
   virtual std::string_view name() const = 0;
   /// "auto"'s choices so far; null for the other evaluators.
   virtual const AutoChoices* auto_choices() const { return nullptr; }
+  /// What an evaluator carries from one call to the next that changes its results ("auto"'s
+  /// choice of the next evaluator), for a checkpoint; empty for the stateless ones.
+  virtual std::vector<double> state() const { return {}; }
+  /// Restores state(); throws std::invalid_argument for a state of the wrong size.
+  virtual void set_state(const std::vector<double>& s) {
+    if (!s.empty()) throw std::invalid_argument(std::string(name()) + ": this evaluator keeps no state");
+  }
   /// Writes to out (resized to 3×M) the velocity at each target column induced by all segments.
   virtual void induced_velocity(const Segments& segments, const Points& targets, Points& out) = 0;
   /// The plan of this geometry. The default keeps a copy of it and evaluates afresh at each

@@ -465,6 +465,20 @@ bool AutoEvaluator::choose_fmm(double pairs) {
   return fmm;
 }
 
+std::vector<double> AutoEvaluator::state() const {
+  return {retry_at_, last_ == EvaluatorKind::Fmm ? 1.0 : 0.0, static_cast<double>(choices_.direct),
+          static_cast<double>(choices_.fmm), static_cast<double>(choices_.fallbacks)};
+}
+
+void AutoEvaluator::set_state(const std::vector<double>& s) {
+  if (s.size() != 5) throw std::invalid_argument("auto: a state of 5 numbers expected, got " + std::to_string(s.size()));
+  retry_at_ = s[0];
+  last_ = s[1] != 0 ? EvaluatorKind::Fmm : EvaluatorKind::Direct;
+  choices_.direct = static_cast<long>(s[2]);
+  choices_.fmm = static_cast<long>(s[3]);
+  choices_.fallbacks = static_cast<long>(s[4]);
+}
+
 void AutoEvaluator::record_fmm(const FmmStats& stats, double pairs) {
   // A call with few targets sums directly inside the FMM (exact, and no slower): not a fallback.
   if (!stats.summed_directly && stats.work > kAutoWorkRatio * pairs) {

@@ -204,6 +204,9 @@ class AutoEvaluator final : public VelocityEvaluator {
   std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets) override;
 
   const AutoChoices* auto_choices() const override { return &choices_; }
+  /// (retry_at, last choice, direct calls, FMM calls, fallbacks).
+  std::vector<double> state() const override;
+  void set_state(const std::vector<double>& s) override;
   /// The evaluator the last call used (Direct or Fmm), and the calls of each so far.
   EvaluatorKind last_choice() const { return last_; }
   long direct_calls() const { return choices_.direct; }

@@ -1,4 +1,5 @@
 add_library(fastwake_solvers
+  checkpoint.cpp
   circulation_solver.cpp
   cli.cpp
   coefficients.cpp
@@ -23,6 +24,14 @@ target_link_libraries(fastwake_solvers
   PUBLIC fastwake_fmm
   PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus CLI11::CLI11 fastwake_warnings)
 target_compile_definitions(fastwake_solvers PRIVATE FASTWAKE_VERSION="${PROJECT_VERSION}")
+
+# Checkpoints (solvers/checkpoint.cpp) through HDF5's C library (Debian's libhdf5-dev); CMake's
+# FindHDF5 compiles a C test program, hence the C language.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+target_include_directories(fastwake_solvers PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(fastwake_solvers PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(fastwake_solvers PRIVATE ${HDF5_LIBRARIES})
 
 # SuiteSparse UMFPACK for the near-field preconditioner (Debian's libsuitesparse-dev 5.12 ships no
 # CMake config, hence find_path/find_library). Without it Eigen's SparseLU factorises instead.

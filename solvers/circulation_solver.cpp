@@ -44,16 +44,21 @@ void CirculationSolver::solve(LinearOperator* product, const NearFieldFactory& n
   if (!x.allFinite()) throw NumericalFault(step, "bound ring circulations became non-finite");
 }
 
+void CirculationSolver::prepare_near_field(const NearFieldFactory& near_field) {
+  if (options_.kind != LinearSolverKind::Gmres || options_.gmres.preconditioner != GmresPreconditioner::NearField ||
+      near_field_)
+    return;
+  const auto t0 = std::chrono::steady_clock::now();
+  near_field_ = near_field();
+  summary_.near_field_nonzeros = near_field_->nonzeros();
+  summary_.setup_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++summary_.factorizations;
+}
+
 void CirculationSolver::solve_gmres(LinearOperator& product, const NearFieldFactory& near_field,
                                     const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
   const GmresOptions& g = options_.gmres;
-  if (g.preconditioner == GmresPreconditioner::NearField && !near_field_) {
-    const auto t0 = std::chrono::steady_clock::now();
-    near_field_ = near_field();
-    summary_.near_field_nonzeros = near_field_->nonzeros();
-    summary_.setup_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++summary_.factorizations;
-  }
+  prepare_near_field(near_field);
   if (!gmres_) gmres_ = std::make_unique<Gmres>(rhs.size(), g.restart);
   GaugedOperator gauged(product, closed_);
   GaugedPreconditioner pre(near_field_.get(), closed_, areas_);

@@ -38,6 +38,10 @@ class CirculationSolver {
   void solve(LinearOperator* product, const NearFieldFactory& near_field, const Eigen::VectorXd& rhs,
              Eigen::VectorXd& x, int step);
 
+  /// gmres with the near-field preconditioner: builds it now from `near_field` if there is none
+  /// (a restarted run builds it where the uninterrupted run did, at step 0). Otherwise nothing.
+  void prepare_near_field(const NearFieldFactory& near_field);
+
   /// Reciprocal condition estimate of the last LU (NaN for gmres).
   double rcond() const;
   /// Per closed block: the uniform transpiration velocity of the last solve (PinnedLU).

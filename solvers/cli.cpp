@@ -81,6 +81,9 @@ int fastwake_main(int argc, char** argv) {
   run->add_option("--threads", threads, "OpenMP threads (default: all)")->check(positive_int);
   run->add_option("--set", sets, "override a case key: --set key.path=value (repeatable)")->take_all();
   run->add_flag("--quiet,-q", quiet, "print only errors");
+  std::string restart_dir;
+  run->add_option("--restart", restart_dir,
+                  "continue the run in this output folder from its checkpoint (output.checkpoint_every), writing on there");
 
   CLI::App* check = app.add_subcommand("check", "parse and validate a case, print what would run");
   check->add_option("case", case_file, "case file (TOML)")->required();
@@ -158,6 +161,12 @@ int fastwake_main(int argc, char** argv) {
     opt.out_dir = out_dir.empty() ? std::filesystem::path("results") / spec.file.stem() : std::filesystem::path(out_dir);
     opt.threads = threads;
     opt.quiet = quiet;
+    if (!restart_dir.empty()) {
+      if (!out_dir.empty() && std::filesystem::path(out_dir) != std::filesystem::path(restart_dir))
+        throw InputError("--restart " + restart_dir + " writes on in that folder; --out " + out_dir + " names another");
+      opt.out_dir = restart_dir;
+      opt.restart = true;
+    }
     if (!quiet) std::cerr << "fastwake: running '" << spec.name << "' -> " << opt.out_dir.string() << "\n";
     if (spec.trim) {
       const TrimResult t = run_trimmed(case_file, sets, opt);

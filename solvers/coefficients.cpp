@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/geometry.hpp"
 #include "core/sections.hpp"
+#include "solvers/checkpoint.hpp"
 
 namespace fastwake {
 
@@ -271,6 +273,75 @@ StepCoefficients CoefficientAverage::mean() const {
     g.CQ_profile *= f;
   }
   return m;
+}
+
+namespace {
+
+void put_coefficients(std::vector<double>& v, const AeroCoefficients& a) {
+  for (int i = 0; i < 3; ++i) v.push_back(a.body.CF(i));
+  for (int i = 0; i < 3; ++i) v.push_back(a.body.CM(i));
+  v.insert(v.end(), {a.CL, a.CD, a.CY});
+}
+
+const double* get_coefficients(const double* p, AeroCoefficients& a) {
+  for (int i = 0; i < 3; ++i) a.body.CF(i) = *p++;
+  for (int i = 0; i < 3; ++i) a.body.CM(i) = *p++;
+  a.CL = *p++;
+  a.CD = *p++;
+  a.CY = *p++;
+  return p;
+}
+
+}  // namespace
+
+void CoefficientAverage::save(Checkpoint& c) const {
+  std::vector<double> v;
+  put_coefficients(v, sum_.total);
+  std::string names;
+  std::vector<long> flags;
+  for (const GroupCoefficients& g : sum_.groups) {
+    put_coefficients(v, g.c);
+    v.insert(v.end(), {g.CT, g.CQ, g.CQ_profile, g.mu, g.lambda_c, g.CM_hub.x(), g.CM_hub.y(), g.CM_hub.z()});
+    names += g.name + "\n";
+    flags.push_back((g.rotor ? 1 : 0) + (g.hub ? 2 : 0));
+  }
+  c.put_int("average.count", n_);
+  c.put("average.sums", v);
+  c.put_string("average.groups", names);
+  c.put_ints("average.flags", flags);
+}
+
+void CoefficientAverage::restore(const Checkpoint& c) {
+  n_ = static_cast<int>(c.integer("average.count"));
+  const std::vector<double>& v = c.doubles("average.sums");
+  const std::vector<long>& flags = c.ints("average.flags");
+  std::vector<std::string> names;
+  {
+    const std::string& all = c.string("average.groups");
+    for (size_t b = 0, e; b < all.size(); b = e + 1) {
+      e = all.find('\n', b);
+      names.push_back(all.substr(b, e - b));
+    }
+  }
+  if (names.size() != flags.size() || v.size() != 9 + 17 * flags.size())
+    throw std::runtime_error("checkpoint: the averaging window's sums are inconsistent");
+  sum_ = {};
+  const double* p = get_coefficients(v.data(), sum_.total);
+  for (size_t i = 0; i < flags.size(); ++i) {
+    GroupCoefficients g;
+    g.name = names[i];
+    g.rotor = flags[i] & 1;
+    g.hub = flags[i] & 2;
+    p = get_coefficients(p, g.c);
+    g.CT = *p++;
+    g.CQ = *p++;
+    g.CQ_profile = *p++;
+    g.mu = *p++;
+    g.lambda_c = *p++;
+    g.CM_hub = Vec3(p[0], p[1], p[2]);
+    p += 3;
+    sum_.groups.push_back(g);
+  }
 }
 
 }  // namespace fastwake

@@ -18,6 +18,8 @@
 
 namespace fastwake {
 
+class Checkpoint;
+
 /// Coefficients in the case's axes plus wind-axis lift, drag and side force.
 struct AeroCoefficients {
   Coefficients body;
@@ -100,6 +102,9 @@ class CoefficientAverage {
   /// The mean of the steps added (zero before the first).
   StepCoefficients mean() const;
   int count() const { return n_; }
+  /// Checkpoints (solvers/checkpoint.hpp): the sums so far, and back.
+  void save(Checkpoint& c) const;
+  void restore(const Checkpoint& c);
 
  private:
   int n_ = 0;

@@ -1,23 +1,40 @@
 #include "solvers/outputs.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "core/writers.hpp"
 #include "fmm/fmm.hpp"
+#include "solvers/checkpoint.hpp"
 #include "solvers/simulation.hpp"
 
 namespace fastwake {
 
 std::vector<std::string> output_files() {
-  return {"loads.csv", "summary.json", "spanwise.csv", "azimuthal.csv", "probes.csv", "trim.json", "vtk"};
+  return {"loads.csv", "summary.json", "spanwise.csv", "azimuthal.csv", "probes.csv", "trim.json", "vtk", "checkpoint.h5",
+          "checkpoint.h5.partial"};
 }
 
 namespace {
+
+/// Lines of a text, and back (checkpoint strings of file names and CSV rows).
+std::string joined(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+std::vector<std::string> lines_of(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
 
 /// loads.csv: one row per step, appended and flushed every step, so a stopped run keeps its history.
 class LoadsCsv final : public Output {
@@ -42,10 +59,31 @@ class LoadsCsv final : public Output {
     for (const auto& g : ctx.cfg.groups) profile_.push_back(ctx.cfg.rotor(g) && ctx.cfg.rotor(g)->polar);
     if (verify_column_) header.push_back("verify_rel_l2");
     const std::filesystem::path file = ctx.dir / "loads.csv";
-    out_.open(file, std::ios::trunc);
+    std::string head;
+    for (size_t i = 0; i < header.size(); ++i) head += (i ? "," : "") + header[i];
+    if (ctx.restart_step >= 0) {
+      // A restarted run: the rows up to its checkpoint's step stay, the later ones (written after
+      // the checkpoint, before the run stopped) go; then the run appends.
+      std::ifstream in(file);
+      std::string line, kept;
+      if (!std::getline(in, line) || line != head)
+        throw std::runtime_error(file.string() + ": not the loads.csv of this case (its header differs); cannot restart into it");
+      kept = line + "\n";
+      const auto commas = std::count(head.begin(), head.end(), ',');
+      while (std::getline(in, line)) {
+        // A row cut short by the stop (it has fewer columns) was the last one written.
+        if (std::count(line.begin(), line.end(), ',') != commas) break;
+        if (std::stol(line.substr(0, line.find(','))) > ctx.restart_step) break;
+        kept += line + "\n";
+      }
+      in.close();
+      write_file_atomic(file, kept);
+      out_.open(file, std::ios::app);
+    } else {
+      out_.open(file, std::ios::trunc);
+      if (out_) out_ << head << "\n";
+    }
     if (!out_) throw std::runtime_error("cannot write " + file.string());
-    for (size_t i = 0; i < header.size(); ++i) out_ << (i ? "," : "") << header[i];
-    out_ << "\n";
   }
 
   void step(const StepRecord& r) override {
@@ -98,6 +136,29 @@ class VtkSeries final : public Output {
     } catch (const std::exception&) {
       // The fault is what the user needs to see; a state that cannot be written adds nothing.
     }
+  }
+  void save(Checkpoint& c) const override {
+    std::vector<double> times;
+    std::vector<long> parts;
+    std::vector<std::string> files;
+    for (const PvdEntry& e : entries_) {
+      times.push_back(e.time);
+      parts.push_back(e.part);
+      files.push_back(e.file);
+    }
+    c.put("vtk.times", times);
+    c.put_ints("vtk.parts", parts);
+    c.put_string("vtk.files", joined(files));
+    c.put_int("vtk.last_step", last_step_);
+  }
+  void restore(const Checkpoint& c) override {
+    const std::vector<double>& times = c.doubles("vtk.times");
+    const std::vector<long>& parts = c.ints("vtk.parts");
+    const std::vector<std::string> files = lines_of(c.string("vtk.files"));
+    if (times.size() != parts.size() || times.size() != files.size()) throw std::runtime_error("checkpoint: inconsistent vtk entries");
+    entries_.clear();
+    for (size_t i = 0; i < times.size(); ++i) entries_.push_back({times[i], static_cast<int>(parts[i]), files[i]});
+    last_step_ = static_cast<int>(c.integer("vtk.last_step"));
   }
 
  private:
@@ -162,6 +223,14 @@ class SpanwiseCsv final : public Output {
     }
   }
   void finish(Simulation&, const RunReport&) override;
+  void save(Checkpoint& c) const override {
+    c.put_int("spanwise.count", count_);
+    for (size_t s = 0; s < sum_.size(); ++s) c.put("spanwise.sum." + std::to_string(s), Eigen::MatrixXd(sum_[s]));
+  }
+  void restore(const Checkpoint& c) override {
+    count_ = static_cast<int>(c.integer("spanwise.count"));
+    for (size_t s = 0; s < sum_.size(); ++s) sum_[s] = c.matrix("spanwise.sum." + std::to_string(s));
+  }
 
  private:
   /// Per-strip forces of structured surfaces (3 × spanwise strips).
@@ -265,6 +334,8 @@ class AzimuthalCsv final : public Output {
     if (!ctx_.c.has_rotor()) return;
     write_file_atomic(ctx_.dir / "azimuthal.csv", table_.str());
   }
+  void save(Checkpoint& c) const override { c.put_string("azimuthal.rows", joined(table_.rows())); }
+  void restore(const Checkpoint& c) override { table_.set_rows(lines_of(c.string("azimuthal.rows"))); }
 
  private:
   const RunContext& ctx_;
@@ -297,6 +368,14 @@ class ProbesCsv final : public Output {
       for (int k = 0; k < 3; ++k) out += csv_number(u(k, i)) + (k < 2 ? "," : "\n");
     }
     write_file_atomic(ctx_.dir / "probes.csv", out);
+  }
+  void save(Checkpoint& c) const override {
+    c.put_int("probes.count", count_);
+    c.put("probes.sum", Eigen::MatrixXd(sum_));
+  }
+  void restore(const Checkpoint& c) override {
+    count_ = static_cast<int>(c.integer("probes.count"));
+    sum_ = c.matrix("probes.sum");
   }
 
  private:

@@ -18,6 +18,8 @@
 
 namespace fastwake {
 
+class Checkpoint;
+
 class Simulation;
 
 /// What a run returns (and the command line prints).
@@ -43,6 +45,8 @@ struct RunContext {
   int threads = 1;
   bool quiet = false;
   std::chrono::steady_clock::time_point start;
+  /// A restarted run: the step of its checkpoint (loads.csv keeps its rows up to it); −1 otherwise.
+  int restart_step = -1;
 };
 
 /// One step's state and coefficients.
@@ -63,6 +67,10 @@ class Output {
   virtual void step(const StepRecord&) {}
   virtual void fault(int /*step*/, double /*time*/, const Snapshot&) {}
   virtual void finish(Simulation&, const RunReport&) {}
+  /// Checkpoints: what the output has gathered over the run so far (window sums, rows kept for
+  /// the end), and back in a restarted run, whose folder holds the files written before.
+  virtual void save(Checkpoint&) const {}
+  virtual void restore(const Checkpoint&) {}
 };
 
 /// The outputs of a case, in the order they are called.

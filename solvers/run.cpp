@@ -2,11 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
+#include "fmm/p2p.hpp"
+#include "solvers/checkpoint.hpp"
 #include "solvers/progress.hpp"
 #include "solvers/simulation.hpp"
 
@@ -30,6 +33,39 @@ void prepare_folder(const std::filesystem::path& dir) {
   for (const std::string& f : output_files()) std::filesystem::remove_all(dir / f);
 }
 
+/// The checkpoint a restart continues from, checked against the case: the same case (its keys
+/// and --set overrides; the files it names are not compared), the same kind of machine for the
+/// same bits (a warning otherwise), and a step before the end. Throws InputError (exit code 2).
+Checkpoint restart_checkpoint(const CaseSpec& c, const std::filesystem::path& dir, const TimeSettings& time) {
+  if (c.type != SimulationType::Unsteady) throw InputError(c.file.string() + ": --restart: a steady case has no checkpoints");
+  if (c.trim) throw InputError(c.file.string() + ": --restart: a case with [trim] runs several cases; restart is for one run");
+  Checkpoint cp;
+  try {
+    cp = Checkpoint::read(checkpoint_file(dir));
+  } catch (const std::runtime_error& e) {
+    throw InputError(std::string("--restart ") + dir.string() + ": " + e.what());
+  }
+  const std::vector<std::string> changed = case_differences(cp.string("case.effective_toml"), c.effective_toml);
+  std::vector<std::string> relevant;
+  for (const std::string& d : changed)
+    if (d.rfind("output.checkpoint_every ", 0) != 0) relevant.push_back(d);
+  if (!relevant.empty()) {
+    std::string what;
+    for (const std::string& d : relevant) what += "\n  " + d;
+    throw InputError(c.file.string() + ": --restart " + dir.string() + ": the case differs from the one the checkpoint (step " +
+                     std::to_string(cp.step) + ") was written for:" + what);
+  }
+  if (cp.step >= time.steps)
+    throw InputError("--restart " + dir.string() + ": the checkpoint is of step " + std::to_string(cp.step) +
+                     ", the last of the run; nothing is left to do");
+  if (cp.string("run.isa") != to_string(p2p_isa()))
+    std::fprintf(stderr,
+                 "fastwake: warning: the checkpoint was written with the %s P2P kernel, this run uses %s: the results go on, "
+                 "but not bit for bit\n",
+                 cp.string("run.isa").c_str(), std::string(to_string(p2p_isa())).c_str());
+  return cp;
+}
+
 void warn_if_inaccurate(const CaseSpec& c, int n, double error) {
   if (!std::isnan(error) && error > 10 * c.wake_tolerance())
     std::fprintf(stderr,
@@ -45,8 +81,10 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   const Configuration cfg = build_configuration(c);
   const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
   const TimeSettings time = resolve_time(c);
-  prepare_folder(opt.out_dir);
-  const RunContext ctx{c, cfg, ref, time, opt.out_dir, threads, opt.quiet, start};
+  std::optional<Checkpoint> resume;
+  if (opt.restart) resume = restart_checkpoint(c, opt.out_dir, time);
+  else prepare_folder(opt.out_dir);
+  const RunContext ctx{c, cfg, ref, time, opt.out_dir, threads, opt.quiet, start, resume ? resume->step : -1};
   const auto outputs = make_outputs(ctx);
   const auto sim = make_simulation(c, cfg, ref, time);
   // The progress line is for time marches; a steady case is one solve.
@@ -56,8 +94,17 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   for (const Surface& s : cfg.surfaces) report.bound_panels += s.mesh.num_panels();
   CoefficientAverage average;
   const int last = sim->last_step();
+  int first = 0;
+  if (resume) {
+    sim->restore(*resume);
+    average.restore(*resume);
+    for (const auto& o : outputs) o->restore(*resume);
+    first = resume->step + 1;
+    if (!opt.quiet)
+      std::fprintf(stderr, "fastwake: restarting from the checkpoint of step %d of %d\n", resume->step, last);
+  }
   try {
-    for (int n = 0; n <= last; ++n) {
+    for (int n = first; n <= last; ++n) {
       sim->advance(n);
       const Snapshot st = sim->snapshot();
       const StepCoefficients k = step_coefficients(st, cfg, ref, c.freestream);
@@ -70,6 +117,18 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
       report.total = k.total;
       report.groups = k.groups;
       warn_if_inaccurate(c, n, record.verify_error);
+      if (c.checkpoint_every > 0 && n % c.checkpoint_every == 0 && n < last) {
+        ScopedTimer t(sim->times(), "checkpoint");
+        Checkpoint cp;
+        sim->save(cp);
+        average.save(cp);
+        for (const auto& o : outputs) o->save(cp);
+        cp.put_string("case.effective_toml", c.effective_toml);
+        cp.put_string("run.isa", std::string(to_string(p2p_isa())));
+        cp.put_int("run.threads", threads);
+        cp.step = n;
+        cp.write(checkpoint_file(opt.out_dir));
+      }
       progress.step(n, sim->time(), k, sim->wake_nodes());
     }
   } catch (const NumericalFault&) {

@@ -15,6 +15,9 @@ struct RunOptions {
   std::filesystem::path out_dir;  ///< where outputs go (created)
   bool quiet = false;
   int threads = 0;                ///< 0: OpenMP default
+  /// Continue the run whose outputs and checkpoint (output.checkpoint_every) are in out_dir,
+  /// from its checkpoint's step, instead of starting afresh (solvers/checkpoint.hpp).
+  bool restart = false;
 };
 
 /// Runs the case and writes its outputs in opt.out_dir. Throws NumericalFault when the simulation

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -168,9 +169,10 @@ class UnsteadySimulation final : public Simulation {
   PhaseTimes& times() override { return solver_.times(); }
   nlohmann::json summary(bool warn) const override;
   nlohmann::json evaluator_summary() const override;
+  void save(Checkpoint& c) const override { solver_.save(c); }
+  void restore(const Checkpoint& c) override { solver_.restore(c); }
 
  private:
-
   const CaseSpec& c_;
   TimeSettings ts_;
   UnsteadySolver solver_;
@@ -242,6 +244,9 @@ nlohmann::json UnsteadySimulation::evaluator_summary() const {
 }
 
 }  // namespace
+
+void Simulation::save(Checkpoint&) const { throw std::logic_error("checkpoints are for unsteady cases"); }
+void Simulation::restore(const Checkpoint&) { throw std::logic_error("checkpoints are for unsteady cases"); }
 
 std::unique_ptr<Simulation> make_simulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref,
                                             const TimeSettings& time) {

@@ -12,6 +12,8 @@
 
 namespace fastwake {
 
+class Checkpoint;
+
 class Simulation {
  public:
   virtual ~Simulation() = default;
@@ -36,6 +38,10 @@ class Simulation {
   virtual nlohmann::json summary(bool warn) const = 0;
   /// Entries of summary.json's "evaluator" block measured during the run (error watch, auto's choices).
   virtual nlohmann::json evaluator_summary() const = 0;
+  /// Checkpoints (solvers/checkpoint.hpp; unsteady cases only, read_case refuses the others): the
+  /// state after the current step into `c`, and a simulation continued from it instead of step 0.
+  virtual void save(Checkpoint& c) const;
+  virtual void restore(const Checkpoint& c);
 };
 
 /// The simulation of a case: steady or unsteady by c.type.

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/closed_body.hpp"
+#include "solvers/checkpoint.hpp"
 #include "solvers/faults.hpp"
 #include "solvers/circulation_solver.hpp"
 #include "solvers/convection.hpp"
@@ -178,6 +179,12 @@ void UnsteadySolver::verify(const Points& x, const Points& u) {
 }
 
 void UnsteadySolver::initialize() {
+  initialize_wakes();
+  G_prev_.setZero();
+  solve_and_load();
+}
+
+void UnsteadySolver::initialize_wakes() {
   step_ = 0;
   place_surfaces();
   for (size_t s = 0; s < surfaces_.size(); ++s) {
@@ -189,8 +196,88 @@ void UnsteadySolver::initialize() {
     if (!opt_.root_vortex && surfaces_[s].root_end >= 0)
       wakes_[s].dropped_column = surfaces_[s].root_end == 0 ? 0 : wakes_[s].width - 1;
   }
-  G_prev_.setZero();
-  solve_and_load();
+}
+
+void UnsteadySolver::save(Checkpoint& c) const {
+  c.step = step_;
+  c.put_int("solver.step", step_);
+  c.put_int("solver.surfaces", static_cast<long>(surfaces_.size()));
+  for (size_t s = 0; s < wakes_.size(); ++s) {
+    const WakeStrip& w = wakes_[s];
+    const std::string k = "wake." + std::to_string(s) + ".";
+    c.put_ints(k + "layout", {w.width, w.dropped_column, w.coarse_rows});
+    c.put(k + "nodes", Eigen::MatrixXd(w.nodes));
+    c.put(k + "gamma", w.gamma);
+    c.put(k + "history", Eigen::MatrixXd(prev_u_[s]));
+  }
+  c.put("solver.G", G_);
+  c.put("solver.G_prev", G_prev_);
+  c.put("solver.viscous", viscous_.state());
+  const ViscousStats& v = viscous_.stats();
+  c.put("solver.viscous_stats", std::vector<double>{static_cast<double>(v.solves), static_cast<double>(v.iterations),
+                                                     static_cast<double>(v.last_iterations), static_cast<double>(v.unconverged),
+                                                     v.residual, v.max_delta_alpha});
+  c.put("solver.evaluator", evaluator_->state());
+  c.put("solver.wake_evaluator", wake_evaluator_ ? wake_evaluator_->state() : std::vector<double>{});
+  c.put("solver.verify", std::vector<double>{max_verify_error_, static_cast<double>(verifications_)});
+  for (const auto& [name, seconds] : times_.seconds) c.put("times." + name, seconds);
+}
+
+void UnsteadySolver::restore(const Checkpoint& c) {
+  if (c.integer("solver.surfaces") != static_cast<long>(surfaces_.size()))
+    throw std::runtime_error("the checkpoint has " + std::to_string(c.integer("solver.surfaces")) + " surfaces, the case " +
+                             std::to_string(surfaces_.size()));
+  // The step-0 geometry first, where the uninterrupted run assembled its influence matrix (and,
+  // for a rigid configuration, its only LU): the same matrix to the bit.
+  initialize_wakes();
+  assemble_matrix();
+  if (rigid_)  // GMRES's preconditioner too, which a rigid configuration never rebuilds
+    circulation_->prepare_near_field([&] {
+      return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
+    });
+  step_ = static_cast<int>(c.integer("solver.step"));
+  place_surfaces();
+  for (size_t s = 0; s < wakes_.size(); ++s) {
+    WakeStrip& w = wakes_[s];
+    const std::string k = "wake." + std::to_string(s) + ".";
+    const std::vector<long>& layout = c.ints(k + "layout");
+    if (layout.size() != 3 || layout[0] != w.width)
+      throw std::runtime_error("wake " + std::to_string(s) + " of the checkpoint is " + std::to_string(layout.empty() ? 0 : layout[0]) +
+                               " nodes wide, the case's " + std::to_string(w.width));
+    w.dropped_column = static_cast<int>(layout[1]);
+    w.coarse_rows = static_cast<int>(layout[2]);
+    w.nodes = c.matrix(k + "nodes");
+    w.gamma = c.vector(k + "gamma");
+    prev_u_[s] = c.matrix(k + "history");
+    if (w.width > 0 && (w.nodes.rows() != 3 || w.nodes.cols() % w.width != 0 || w.gamma.size() != w.num_rings()))
+      throw std::runtime_error("wake " + std::to_string(s) + " of the checkpoint has an inconsistent layout");
+  }
+  G_ = c.vector("solver.G");
+  G_prev_ = c.vector("solver.G_prev");
+  if (G_.size() != nb_ || G_prev_.size() != nb_)
+    throw std::runtime_error("the checkpoint has " + std::to_string(G_.size()) + " bound rings, the case " + std::to_string(nb_));
+  const std::vector<double>& v = c.doubles("solver.viscous_stats");
+  if (v.size() != 6) throw std::runtime_error("the checkpoint's viscous correction statistics are incomplete");
+  ViscousStats stats;
+  stats.solves = static_cast<long>(v[0]);
+  stats.iterations = static_cast<long>(v[1]);
+  stats.last_iterations = static_cast<int>(v[2]);
+  stats.unconverged = static_cast<long>(v[3]);
+  stats.residual = v[4];
+  stats.max_delta_alpha = v[5];
+  viscous_.set_state(c.doubles("solver.viscous"), stats);
+  evaluator_->set_state(c.doubles("solver.evaluator"));
+  if (wake_evaluator_) wake_evaluator_->set_state(c.doubles("solver.wake_evaluator"));
+  const std::vector<double>& verify = c.doubles("solver.verify");
+  max_verify_error_ = verify.at(0);
+  verifications_ = static_cast<int>(verify.at(1));
+  for (const char* name : {"wake_velocity", "convect", "assemble", "solve", "loads", "output"})
+    if (c.has(std::string("times.") + name)) times_.seconds[name] = c.number(std::string("times.") + name);
+  rebuild_system();
+  // The loads of the checkpointed step were written before it; until the next step's, zeros.
+  loads_.force = Points::Zero(3, nb_);
+  loads_.moment = Points::Zero(3, nb_);
+  loads_.dcp = Eigen::VectorXd::Zero(nb_);
 }
 
 void UnsteadySolver::convect_wake(const Points& u) {

@@ -25,6 +25,7 @@
 
 namespace fastwake {
 
+class Checkpoint;
 
 struct UnsteadyOptions {
   LatticePlacement placement = LatticePlacement::QuarterChord;
@@ -82,6 +83,15 @@ class UnsteadySolver {
   /// Advances one step: wake velocities, convection, motion, shedding, solve, loads.
   /// Throws NumericalFault (solvers/run.hpp) when velocities or circulations become non-finite.
   void advance();
+  /// Writes the state after the current step into `c` (solvers/checkpoint.hpp): the wakes, the
+  /// circulations of this step and the last, the Adams–Bashforth history, the viscous
+  /// correction's angles, the evaluators' state, the error watch and the phase times.
+  void save(Checkpoint& c) const;
+  /// Instead of initialize(): the solver of the same case as save() left it, so that advance()
+  /// goes on bit for bit. The influence matrix is assembled at the step-0 positions, as the
+  /// uninterrupted run did (its blocks within a rigid body are never assembled again). Throws
+  /// std::runtime_error when the checkpoint does not fit the case (another wake layout).
+  void restore(const Checkpoint& c);
 
   int step() const { return step_; }
   double time() const { return step_ * opt_.dt; }
@@ -128,6 +138,8 @@ class UnsteadySolver {
 
  private:
   void place_surfaces();
+  /// Step 0: the surfaces placed, every wake started on its trailing edge (no rings yet).
+  void initialize_wakes();
   void rebuild_system();
   Points all_wake_nodes() const;
   void scatter_wake_nodes(const Points& x);
