@@ -36,6 +36,7 @@ fastwake_add_test(study_test)
 fastwake_add_test(forces_test)
 fastwake_add_test(sections_test)
 fastwake_add_test(images_test)
+fastwake_add_test(restart_test)
 
 # The folders' layer rule (core/ <- fmm/ <- solvers/), and proof that the check catches a breach.
 add_test(NAME layers.source_tree COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
