@@ -48,6 +48,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -163,21 +164,49 @@ Problem rings(long n) {
   return p;
 }
 
-// The text between the opening tag of the DataArray named `name` (or the first DataArray after
-// `<Points>` when name is empty) and its closing tag, in a FastWake ASCII .vtp file.
-std::string data_array(const std::string& xml, const std::string& name, const std::string& file) {
-  size_t at = name.empty() ? xml.find("<Points>") : xml.find("Name=\"" + name + "\"");
-  if (at != std::string::npos) at = xml.find('>', name.empty() ? xml.find("<DataArray", at) : at);
-  const size_t end = at == std::string::npos ? at : xml.find("</DataArray>", at);
-  if (end == std::string::npos)
-    throw std::runtime_error(file + ": no DataArray " + (name.empty() ? std::string("of Points") : name));
-  return xml.substr(at + 1, end - at - 1);
-}
-
+// The values of the DataArray named `name` (or the first DataArray after `<Points>` when name is
+// empty) of a FastWake .vtp file, ASCII or appended raw (output.vtk_format).
 template <class T>
-std::vector<T> numbers(const std::string& text) {
-  std::istringstream in(text);
+std::vector<T> data_array(const std::string& xml, const std::string& name, const std::string& file) {
+  size_t at = name.empty() ? xml.find("<Points>") : xml.find("Name=\"" + name + "\"");
+  if (at != std::string::npos && name.empty()) at = xml.find("<DataArray", at);
+  const size_t tag_end = at == std::string::npos ? at : xml.find('>', at);
+  if (tag_end == std::string::npos)
+    throw std::runtime_error(file + ": no DataArray " + (name.empty() ? std::string("of Points") : name));
+  const size_t tag_begin = xml.rfind("<DataArray", tag_end);
+  const std::string tag = xml.substr(tag_begin, tag_end - tag_begin);
   std::vector<T> v;
+  if (tag.find("format=\"appended\"") != std::string::npos) {
+    const size_t o = tag.find("offset=\"");
+    const size_t data = xml.find('_', xml.find("<AppendedData"));
+    if (o == std::string::npos || data == std::string::npos) throw std::runtime_error(file + ": appended array without its data");
+    const size_t start = data + 1 + std::stoul(tag.substr(o + 8));
+    uint64_t bytes = 0;
+    if (start + sizeof bytes > xml.size()) throw std::runtime_error(file + ": appended data cut short");
+    std::memcpy(&bytes, xml.data() + start, sizeof bytes);
+    const bool is_double = tag.find("Float64") != std::string::npos, is_int32 = tag.find("Int32") != std::string::npos;
+    const size_t width = is_int32 ? 4 : 8;
+    if (start + sizeof bytes + bytes > xml.size() || bytes % width != 0) throw std::runtime_error(file + ": appended data cut short");
+    for (size_t k = 0; k < bytes / width; ++k) {
+      const char* p = xml.data() + start + sizeof bytes + width * k;
+      if (is_double) {
+        double d;
+        std::memcpy(&d, p, 8);
+        v.push_back(static_cast<T>(d));
+      } else if (is_int32) {
+        int32_t i;
+        std::memcpy(&i, p, 4);
+        v.push_back(static_cast<T>(i));
+      } else {
+        int64_t i;
+        std::memcpy(&i, p, 8);
+        v.push_back(static_cast<T>(i));
+      }
+    }
+    return v;
+  }
+  const size_t end = xml.find("</DataArray>", tag_end);
+  std::istringstream in(xml.substr(tag_end + 1, end - tag_end - 1));
   for (T x; in >> x;) v.push_back(x);
   return v;
 }
@@ -194,10 +223,10 @@ Problem vtp_wake(const std::vector<std::string>& files, double core_radius) {
     std::stringstream buf;
     buf << f.rdbuf();
     const std::string xml = buf.str();
-    const auto xyz = numbers<double>(data_array(xml, "", file));
-    const auto conn = numbers<long>(data_array(xml, "connectivity", file));
-    const auto offsets = numbers<long>(data_array(xml, "offsets", file));
-    const auto g = numbers<double>(data_array(xml, "G", file));
+    const auto xyz = data_array<double>(xml, "", file);
+    const auto conn = data_array<long>(xml, "connectivity", file);
+    const auto offsets = data_array<long>(xml, "offsets", file);
+    const auto g = data_array<double>(xml, "G", file);
     if (xyz.size() % 3 != 0 || g.size() != offsets.size() || (!offsets.empty() && offsets.back() != long(conn.size())))
       throw std::runtime_error(file + ": inconsistent Points/connectivity/offsets/G arrays");
     const long base = static_cast<long>(nodes.size());

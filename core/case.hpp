@@ -19,6 +19,7 @@
 #include "core/surface.hpp"
 #include "core/vortex.hpp"
 #include "core/vortex_system.hpp"
+#include "core/writers.hpp"
 
 namespace fastwake {
 
@@ -161,6 +162,7 @@ struct CaseSpec {
 
   bool vtk = true;                       ///< output.vtk
   int vtk_every = 1;                     ///< output.every
+  VtkEncoding vtk_encoding = VtkEncoding::Binary;  ///< output.vtk_format
   int checkpoint_every = 0;              ///< output.checkpoint_every (steps; 0: none)
   /// The case file's tables with the --set overrides applied, as TOML text: what a checkpoint
   /// records of its case, so that a restart against a changed case is refused (case_differences).

@@ -1,5 +1,7 @@
 #include "core/writers.hpp"
 
+#include <bit>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -22,7 +24,20 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
 }
 
-std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data) {
+namespace {
+
+// The cells' connectivity and offsets, a triangle's repeated node dropped.
+void cell_lists(const Quads& cells, std::vector<int64_t>& connectivity, std::vector<int64_t>& offsets) {
+  int64_t off = 0;
+  for (Eigen::Index c = 0; c < cells.cols(); ++c) {
+    const int n = cells(3, c) == cells(2, c) ? 3 : 4;
+    for (int k = 0; k < n; ++k) connectivity.push_back(cells(k, c));
+    off += n;
+    offsets.push_back(off);
+  }
+}
+
+std::string ascii_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data) {
   std::ostringstream os;
   os << std::setprecision(10);
   os << "<?xml version=\"1.0\"?>\n"
@@ -31,17 +46,15 @@ std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vec
   os << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (Eigen::Index i = 0; i < nodes.cols(); ++i) os << nodes(0, i) << ' ' << nodes(1, i) << ' ' << nodes(2, i) << '\n';
   os << "</DataArray></Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  std::vector<long> offsets;
-  long off = 0;
-  for (Eigen::Index c = 0; c < cells.cols(); ++c) {
-    const int n = cells(3, c) == cells(2, c) ? 3 : 4;
-    for (int k = 0; k < n; ++k) os << cells(k, c) << ' ';
+  std::vector<int64_t> connectivity, offsets;
+  cell_lists(cells, connectivity, offsets);
+  size_t k = 0;
+  for (size_t c = 0; c < offsets.size(); ++c) {
+    for (; k < static_cast<size_t>(offsets[c]); ++k) os << connectivity[k] << ' ';
     os << '\n';
-    off += n;
-    offsets.push_back(off);
   }
   os << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (long o : offsets) os << o << '\n';
+  for (int64_t o : offsets) os << o << '\n';
   os << "</DataArray>\n</Polys>\n<CellData>\n";
   for (const CellField& f : cell_data) {
     os << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" NumberOfComponents=\"" << f.values.rows()
@@ -54,6 +67,63 @@ std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vec
   }
   os << "</CellData>\n</Piece>\n</PolyData>\n</VTKFile>\n";
   return os.str();
+}
+
+// The appended-raw form: the XML names each array's offset into the block after <AppendedData>'s
+// '_', where it sits as a UInt64 byte count followed by its little-endian values.
+std::string binary_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data) {
+  static_assert(std::endian::native == std::endian::little, "the appended VTK data are written as the machine's bytes");
+  std::string data;
+  auto append = [&data](const void* p, size_t bytes) {
+    const uint64_t n = bytes;
+    const size_t at = data.size();
+    data.append(reinterpret_cast<const char*>(&n), sizeof n);
+    data.append(static_cast<const char*>(p), bytes);
+    return at;
+  };
+  std::ostringstream os;
+  os << "<?xml version=\"1.0\"?>\n"
+     << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n"
+     << "<Piece NumberOfPoints=\"" << nodes.cols() << "\" NumberOfPolys=\"" << cells.cols() << "\">\n";
+  const Eigen::MatrixXd xyz = nodes;  // 3 × N column-major: x, y, z of each point in turn
+  os << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\""
+     << append(xyz.data(), sizeof(double) * static_cast<size_t>(xyz.size())) << "\"/></Points>\n";
+  std::vector<int64_t> connectivity, offsets;
+  cell_lists(cells, connectivity, offsets);
+  // Int32 indices while they fit (half the bytes of Int64), as VTK reads either.
+  const bool narrow = connectivity.size() < (size_t{1} << 31) && nodes.cols() < (Eigen::Index{1} << 31);
+  auto indices = [&](const char* name, const std::vector<int64_t>& v) {
+    size_t at;
+    if (narrow) {
+      const std::vector<int32_t> w(v.begin(), v.end());
+      at = append(w.data(), sizeof(int32_t) * w.size());
+    } else {
+      at = append(v.data(), sizeof(int64_t) * v.size());
+    }
+    os << "<DataArray type=\"" << (narrow ? "Int32" : "Int64") << "\" Name=\"" << name << "\" format=\"appended\" offset=\"" << at
+       << "\"/>\n";
+  };
+  os << "<Polys>\n";
+  indices("connectivity", connectivity);
+  indices("offsets", offsets);
+  os << "</Polys>\n<CellData>\n";
+  for (const CellField& f : cell_data) {
+    const Eigen::MatrixXd v = f.values;  // components × cells, column-major: cell after cell
+    os << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" NumberOfComponents=\"" << f.values.rows()
+       << "\" format=\"appended\" offset=\"" << append(v.data(), sizeof(double) * static_cast<size_t>(v.size())) << "\"/>\n";
+  }
+  os << "</CellData>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
+  std::string out = os.str();
+  out += data;
+  out += "\n</AppendedData>\n</VTKFile>\n";
+  return out;
+}
+
+}  // namespace
+
+std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data,
+                         VtkEncoding encoding) {
+  return encoding == VtkEncoding::Ascii ? ascii_polydata(nodes, cells, cell_data) : binary_polydata(nodes, cells, cell_data);
 }
 
 std::string pvd_collection(const std::vector<PvdEntry>& entries) {

@@ -19,8 +19,14 @@ struct CellField {
   Eigen::MatrixXd values;  ///< components × cells (1 row: scalar, 3 rows: vector)
 };
 
-/// ASCII VTK XML PolyData of quadrilateral/triangular cells (a triangle's repeated node dropped).
-std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data);
+/// How a .vtp file holds its numbers: raw little-endian bytes appended after the XML (full double
+/// precision, 8 bytes a number, each array preceded by its UInt64 byte count) or ASCII text (10
+/// significant digits, readable in an editor).
+enum class VtkEncoding { Binary, Ascii };
+
+/// VTK XML PolyData of quadrilateral/triangular cells (a triangle's repeated node dropped).
+std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data,
+                         VtkEncoding encoding = VtkEncoding::Binary);
 
 struct PvdEntry {
   double time = 0.0;

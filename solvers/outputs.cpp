@@ -124,7 +124,7 @@ class LoadsCsv final : public Output {
 class VtkSeries final : public Output {
  public:
   explicit VtkSeries(const RunContext& ctx)
-      : dir_(ctx.dir / "vtk"), every_(ctx.c.vtk_every), pvd_(ctx.c.file.stem().string() + ".pvd") {}
+      : dir_(ctx.dir / "vtk"), every_(ctx.c.vtk_every), encoding_(ctx.c.vtk_encoding), pvd_(ctx.c.file.stem().string() + ".pvd") {}
 
   void step(const StepRecord& r) override {
     if (r.step % every_ == 0 || r.last) write(r.step, r.time, r.state);
@@ -167,6 +167,7 @@ class VtkSeries final : public Output {
 
   std::filesystem::path dir_;
   int every_;
+  VtkEncoding encoding_;
   std::string pvd_;
   std::vector<PvdEntry> entries_;
   int last_step_ = -1;
@@ -193,14 +194,14 @@ void VtkSeries::write(int step, double time, const Snapshot& st) {
     const Eigen::MatrixXd G = st.G[s].transpose();
     const Eigen::MatrixXd dcp = st.panels->dcp.segment(st.offset[s], L.num_rings()).transpose();
     const std::string sf = base + "_surface_" + tag + ".vtp";
-    write_file_atomic(dir_ / sf, vtp_polydata(L.nodes, L.rings, {{"dCp", dcp}, {"G", G}, {"normal", L.normals}}));
+    write_file_atomic(dir_ / sf, vtp_polydata(L.nodes, L.rings, {{"dCp", dcp}, {"G", G}, {"normal", L.normals}}, encoding_));
     entries_.push_back({time, part++, sf});
     const WakeStrip& w = *st.wakes[s];
     if (w.num_rings() == 0) continue;
     const std::string wf = base + "_wake_" + tag + ".vtp";
     std::vector<CellField> fields{{"G", st.wake_gamma[s].transpose()}};
     if (st.cores) fields.push_back({"rc", wake_core_radii(w, *st.cores)});
-    write_file_atomic(dir_ / wf, vtp_polydata(w.nodes, w.rings(), fields));
+    write_file_atomic(dir_ / wf, vtp_polydata(w.nodes, w.rings(), fields, encoding_));
     entries_.push_back({time, part++, wf});
   }
   write_file_atomic(dir_ / pvd_, pvd_collection(entries_));
@@ -496,6 +497,7 @@ void SummaryJson::finish(Simulation& sim, const RunReport& report) {
   const PhaseTimes& times = sim.times();
   for (const char* k : {"wake_velocity", "convect", "assemble", "solve", "loads", "output"})
     timing[k] = times.seconds.count(k) ? times.seconds.at(k) : 0.0;
+  if (ctx_.c.checkpoint_every > 0) timing["checkpoint"] = times.seconds.count("checkpoint") ? times.seconds.at("checkpoint") : 0.0;
   j["timing"] = timing;
   j["bound_panels"] = report.bound_panels;
   j["wake_nodes"] = report.wake_nodes;

@@ -271,7 +271,7 @@ void UnsteadySolver::restore(const Checkpoint& c) {
   const std::vector<double>& verify = c.doubles("solver.verify");
   max_verify_error_ = verify.at(0);
   verifications_ = static_cast<int>(verify.at(1));
-  for (const char* name : {"wake_velocity", "convect", "assemble", "solve", "loads", "output"})
+  for (const char* name : {"wake_velocity", "convect", "assemble", "solve", "loads", "output", "checkpoint"})
     if (c.has(std::string("times.") + name)) times_.seconds[name] = c.number(std::string("times.") + name);
   rebuild_system();
   // The loads of the checkpointed step were written before it; until the next step's, zeros.

@@ -38,6 +38,12 @@ fastwake_add_test(sections_test)
 fastwake_add_test(images_test)
 fastwake_add_test(restart_test)
 
+# Every VTK file read back by the VTK library (Debian's python3-vtk9), binary and ASCII.
+add_test(NAME vtk.readback
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_readback.py $<TARGET_FILE:fastwake> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback)
+set_tests_properties(vtk.readback PROPERTIES TIMEOUT 300)
+
 # The folders' layer rule (core/ <- fmm/ <- solvers/), and proof that the check catches a breach.
 add_test(NAME layers.source_tree COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
 add_test(NAME layers.catches_core_including_solvers

@@ -449,7 +449,7 @@ TEST_F(Cli, CoreGrowthCaseReportsTheRateAndWritesWakeCoreRadii) {
   const std::string cg = (fs::path(FASTWAKE_SOURCE_DIR) / "cases/caradonna-tung/core-growth.toml").string();
   const Result r = fastwake("run " + quote(cg) + " --out " + quote(out) +
                             " --set simulation.revolutions=0.1667 --set surface.0.spanwise_panels=3"
-                            " --set surface.0.chordwise_panels=2 --set output.every=6");
+                            " --set surface.0.chordwise_panels=2 --set output.every=6 --set output.vtk_format=ascii");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "summary.json"));
   // ν and δ as the case file sets them; α = 1.25643…, the root of e^α = 1 + 2α (Lamb–Oseen peak swirl).

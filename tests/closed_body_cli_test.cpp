@@ -243,7 +243,7 @@ TEST_F(ClosedCli, RotorWakePassingTheFuselageStaysFinite) {
   const Result r = fastwake("run '" + c.string() + "' --quiet --out '" + dir_.string() + "'" +
                             " --set simulation.revolutions=2 --set rotor.dpsi_deg=15 --set rotor.spanwise_panels=8"
                             " --set rotor.chordwise_panels=3 --set fuselage.axial_panels=20"
-                            " --set fuselage.circumferential_panels=12 --set output.every=1000");
+                            " --set fuselage.circumferential_panels=12 --set output.every=1000 --set output.vtk_format=ascii");
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream loads(dir_ / "loads.csv");
   std::string line;
