@@ -27,9 +27,32 @@ if(FASTWAKE_NATIVE)
   target_compile_options(fastwake_warnings INTERFACE -march=native)
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(core)
 add_subdirectory(fmm)
 add_subdirectory(solvers)
+
+# `cmake --install`: the fastwake command (with its plotting script beside it), the libraries and
+# their headers, and FastWakeConfig.cmake, so that find_package(FastWake) gives FastWake::core,
+# FastWake::fmm and FastWake::solvers (docs/library.md; examples/ builds against it in a test).
+set_target_properties(fastwake_core PROPERTIES EXPORT_NAME core)
+set_target_properties(fastwake_fmm PROPERTIES EXPORT_NAME fmm)
+set_target_properties(fastwake_solvers PROPERTIES EXPORT_NAME solvers)
+install(TARGETS fastwake_core fastwake_fmm fastwake_solvers EXPORT FastWakeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS fastwake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES solvers/fastwake_plot.py DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir core fmm solvers)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fastwake/${dir} FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(FILES include/fastwake/fastwake.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fastwake)
+install(EXPORT FastWakeTargets NAMESPACE FastWake:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FastWake)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/FastWakeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FastWake)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FastWake)
 
 if(FASTWAKE_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,8 @@ add_library(fastwake_fmm
   treecode.cpp
   fmm.cpp
 )
-target_include_directories(fastwake_fmm PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(fastwake_fmm PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fastwake> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # sqrt without errno and divisions that may be evaluated in masked-off SIMD lanes let the
 # kernels vectorise. This is not -ffast-math: IEEE results, evaluation order and NaN/Inf
 # handling are unchanged (FastWake never enables floating-point traps). No FMA contraction by the
@@ -17,4 +18,4 @@ target_include_directories(fastwake_fmm PUBLIC ${PROJECT_SOURCE_DIR})
 # last bits then differ between instruction sets, as the P2P kernel's already do.
 target_compile_options(fastwake_fmm PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 set_source_files_properties(expansion.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
-target_link_libraries(fastwake_fmm PUBLIC fastwake_core OpenMP::OpenMP_CXX PRIVATE fastwake_warnings)
+target_link_libraries(fastwake_fmm PUBLIC fastwake_core OpenMP::OpenMP_CXX PRIVATE $<BUILD_INTERFACE:fastwake_warnings>)

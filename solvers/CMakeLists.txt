@@ -19,11 +19,13 @@ add_library(fastwake_solvers
   trim.cpp
   unsteady.cpp
 )
-target_include_directories(fastwake_solvers PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(fastwake_solvers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fastwake> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fastwake_solvers
   PUBLIC fastwake_fmm
-  PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus CLI11::CLI11 fastwake_warnings)
-target_compile_definitions(fastwake_solvers PRIVATE FASTWAKE_VERSION="${PROJECT_VERSION}")
+  PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus CLI11::CLI11 $<BUILD_INTERFACE:fastwake_warnings>)
+target_compile_definitions(fastwake_solvers PRIVATE FASTWAKE_VERSION="${PROJECT_VERSION}"
+  PUBLIC FASTWAKE_LIBRARY_VERSION="${PROJECT_VERSION}")
 
 # Checkpoints (solvers/checkpoint.cpp) through HDF5's C library (Debian's libhdf5-dev); CMake's
 # FindHDF5 compiles a C test program, hence the C language.
@@ -49,7 +51,7 @@ else()
 endif()
 
 add_executable(fastwake main.cpp)
-target_link_libraries(fastwake PRIVATE fastwake_solvers fastwake_warnings)
+target_link_libraries(fastwake PRIVATE fastwake_solvers $<BUILD_INTERFACE:fastwake_warnings>)
 
 # The plotting script (matplotlib, Debian's python3-matplotlib) lives beside the executable, where
 # `fastwake plot` and `fastwake study` look for it.

@@ -44,6 +44,12 @@ add_test(NAME vtk.readback
                  ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback)
 set_tests_properties(vtk.readback PROPERTIES TIMEOUT 300)
 
+# The installed library: examples/ built with find_package(FastWake) against `cmake --install`.
+add_test(NAME install.examples
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install.examples PROPERTIES TIMEOUT 600)
+
 # The folders' layer rule (core/ <- fmm/ <- solvers/), and proof that the check catches a breach.
 add_test(NAME layers.source_tree COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
 add_test(NAME layers.catches_core_including_solvers
