@@ -12,6 +12,7 @@ endif()
 option(FASTWAKE_NATIVE "Compile the project's own targets with -march=native (never for installed/CI builds)" OFF)
 option(FASTWAKE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FASTWAKE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FASTWAKE_BUILD_PYTHON "Build the Python module (pybind11, python3-dev, python3-numpy)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -28,9 +29,14 @@ if(FASTWAKE_NATIVE)
 endif()
 
 include(GNUInstallDirs)
+# Position-independent code, so that the static libraries link into the Python module too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(core)
 add_subdirectory(fmm)
 add_subdirectory(solvers)
+if(FASTWAKE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # `cmake --install`: the fastwake command (with its plotting script beside it), the libraries and
 # their headers, and FastWakeConfig.cmake, so that find_package(FastWake) gives FastWake::core,

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
     }
     Points x(3, m);
     for (int k = 0; k < m; ++k) x.col(k) = Vec3(0, 0, -2.0 + 4.0 * (k + 0.5) / m);
-    SegmentKernel kernel;  // singular
+    SegmentKernel kernel;
+    kernel.model = CoreModel::Singular;
     TreecodeOptions options;
     options.tolerance = 1e-6;
     Points direct, fmm;

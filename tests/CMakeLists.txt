@@ -44,6 +44,14 @@ add_test(NAME vtk.readback
                  ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback)
 set_tests_properties(vtk.readback PROPERTIES TIMEOUT 300)
 
+# The Python module: cases from files and dicts, every evaluator on numpy arrays.
+if(FASTWAKE_BUILD_PYTHON)
+  add_test(NAME python.module
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_test.py $<TARGET_FILE:fastwake> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/python_test)
+  set_tests_properties(python.module PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()
+
 # The installed library: examples/ built with find_package(FastWake) against `cmake --install`.
 add_test(NAME install.examples
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}

@@ -17,6 +17,7 @@ function(step what)
 endfunction()
 step("install" ${CMAKE_COMMAND} --install "${BUILD}" --prefix "${prefix}")
 foreach(f bin/fastwake bin/fastwake_plot.py include/fastwake/fastwake.hpp include/fastwake/core/case.hpp
+          lib/python3/dist-packages/fastwake/__init__.py
           lib/cmake/FastWake/FastWakeConfig.cmake)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "install test: ${prefix}/${f} was not installed")
@@ -28,3 +29,5 @@ step("build examples/" ${CMAKE_COMMAND} --build "${SCRATCH}/examples")
 step("run the example" "${SCRATCH}/examples/rotor_and_evaluators" "${SOURCE}/cases/caradonna-tung/collective-8.toml"
      "${SCRATCH}/run")
 step("the installed fastwake" "${prefix}/bin/fastwake" --version)
+step("the installed Python module" ${CMAKE_COMMAND} -E env "PYTHONPATH=${prefix}/lib/python3/dist-packages"
+     /usr/bin/python3 -c "import fastwake; print('fastwake', fastwake.version, fastwake.__file__)")
