@@ -126,6 +126,59 @@ std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vec
   return encoding == VtkEncoding::Ascii ? ascii_polydata(nodes, cells, cell_data) : binary_polydata(nodes, cells, cell_data);
 }
 
+namespace {
+
+std::vector<std::string> tecplot_variables(const std::vector<CellField>& fields) {
+  std::vector<std::string> v{"X", "Y", "Z"};
+  for (const CellField& f : fields) {
+    if (f.values.rows() == 1) v.push_back(f.name);
+    else
+      for (Eigen::Index r = 0; r < f.values.rows(); ++r) {
+        std::ostringstream name;
+        name << f.name << '_';
+        if (f.values.rows() == 3) name << "xyz"[r];
+        else name << r;
+        v.push_back(name.str());
+      }
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string tecplot_header(const std::string& title, const std::vector<CellField>& fields) {
+  std::ostringstream os;
+  os << "TITLE = \"" << title << "\"\nVARIABLES =";
+  for (const std::string& v : tecplot_variables(fields)) os << " \"" << v << "\"";
+  os << "\n";
+  return os.str();
+}
+
+std::string tecplot_zone(const std::string& title, const Points& nodes, const Quads& cells,
+                         const std::vector<CellField>& fields, double time, int strand) {
+  std::ostringstream os;
+  os << std::setprecision(12);
+  const size_t vars = tecplot_variables(fields).size();
+  os << "ZONE T=\"" << title << "\", N=" << nodes.cols() << ", E=" << cells.cols()
+     << ", DATAPACKING=BLOCK, ZONETYPE=FEQUADRILATERAL";
+  if (vars > 3) {
+    os << ", VARLOCATION=([4";
+    if (vars > 4) os << '-' << vars;
+    os << "]=CELLCENTERED)";
+  }
+  os << ", SOLUTIONTIME=" << time << ", STRANDID=" << strand << "\n";
+  // BLOCK: all values of one variable, then the next; a few numbers per line.
+  auto block = [&os](auto value, Eigen::Index count) {
+    for (Eigen::Index i = 0; i < count; ++i) os << value(i) << ((i + 1) % 6 == 0 || i + 1 == count ? '\n' : ' ');
+  };
+  for (int k = 0; k < 3; ++k) block([&](Eigen::Index i) { return nodes(k, i); }, nodes.cols());
+  for (const CellField& f : fields)
+    for (Eigen::Index r = 0; r < f.values.rows(); ++r) block([&](Eigen::Index c) { return f.values(r, c); }, f.values.cols());
+  for (Eigen::Index c = 0; c < cells.cols(); ++c)
+    os << cells(0, c) + 1 << ' ' << cells(1, c) + 1 << ' ' << cells(2, c) + 1 << ' ' << cells(3, c) + 1 << '\n';
+  return os.str();
+}
+
 std::string pvd_collection(const std::vector<PvdEntry>& entries) {
   std::ostringstream os;
   os << std::setprecision(12);

@@ -28,6 +28,16 @@ enum class VtkEncoding { Binary, Ascii };
 std::string vtp_polydata(const Points& nodes, const Quads& cells, const std::vector<CellField>& cell_data,
                          VtkEncoding encoding = VtkEncoding::Binary);
 
+/// One Tecplot ASCII zone (FEQUADRILATERAL, DATAPACKING=BLOCK, as GUAVLAM wrote its surfaces):
+/// the node coordinates X, Y, Z, then every field's components as cell-centred variables, then
+/// the cells' 1-based node lists (a triangle repeats its last node). `fields` must be the same
+/// names and sizes in every zone of a file; tecplot_header() names them.
+std::string tecplot_zone(const std::string& title, const Points& nodes, const Quads& cells,
+                         const std::vector<CellField>& fields, double time, int strand);
+/// The file header for zones with these fields: TITLE and VARIABLES (X, Y, Z, then each field's
+/// name, or name_x, name_y, name_z for 3 components).
+std::string tecplot_header(const std::string& title, const std::vector<CellField>& fields);
+
 struct PvdEntry {
   double time = 0.0;
   int part = 0;

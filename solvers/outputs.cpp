@@ -17,8 +17,8 @@
 namespace fastwake {
 
 std::vector<std::string> output_files() {
-  return {"loads.csv", "summary.json", "spanwise.csv", "azimuthal.csv", "probes.csv", "trim.json", "vtk", "checkpoint.h5",
-          "checkpoint.h5.partial"};
+  return {"loads.csv", "summary.json", "spanwise.csv", "azimuthal.csv", "probes.csv", "trim.json", "vtk", "tecplot",
+          "checkpoint.h5", "checkpoint.h5.partial"};
 }
 
 namespace {
@@ -206,6 +206,45 @@ void VtkSeries::write(int step, double time, const Snapshot& st) {
   }
   write_file_atomic(dir_ / pvd_, pvd_collection(entries_));
 }
+
+/// tecplot/: Tecplot ASCII files of the surfaces (dCp, G, normal) and of the wakes (G) at the
+/// steps vtk/ writes, one FEQUADRILATERAL zone per surface or wake (output.tecplot).
+class TecplotSeries final : public Output {
+ public:
+  explicit TecplotSeries(const RunContext& ctx) : ctx_(ctx), dir_(ctx.dir / "tecplot") {}
+  void step(const StepRecord& r) override {
+    if (r.step % ctx_.c.vtk_every == 0 || r.last) write(r.step, r.time, r.state);
+  }
+
+ private:
+  void write(int step, double time, const Snapshot& st) const {
+    std::filesystem::create_directories(dir_);
+    char tag[16];
+    std::snprintf(tag, sizeof tag, "%06d", step);
+    // The header needs the fields' names and component counts only.
+    const Eigen::MatrixXd scalar(1, 0), vector(3, 0);
+    std::string surfaces = tecplot_header(ctx_.c.name + ": surfaces", {{"dCp", scalar}, {"G", scalar}, {"normal", vector}});
+    std::string wakes = tecplot_header(ctx_.c.name + ": wakes", {{"G", scalar}});
+    int wake_zones = 0;
+    for (size_t s = 0; s < st.surfaces->size(); ++s) {
+      const Lattice& L = *st.lattices[s];
+      const std::string& name = (*st.surfaces)[s].name;
+      const Eigen::MatrixXd G = st.G[s].transpose();
+      const Eigen::MatrixXd dcp = st.panels->dcp.segment(st.offset[s], L.num_rings()).transpose();
+      surfaces += tecplot_zone(name, L.nodes, L.rings, {{"dCp", dcp}, {"G", G}, {"normal", L.normals}}, time,
+                               static_cast<int>(s) + 1);
+      const WakeStrip& w = *st.wakes[s];
+      if (w.num_rings() == 0) continue;
+      wakes += tecplot_zone(name + " wake", w.nodes, w.rings(), {{"G", st.wake_gamma[s].transpose()}}, time, static_cast<int>(s) + 1);
+      ++wake_zones;
+    }
+    write_file_atomic(dir_ / ("surfaces_" + std::string(tag) + ".dat"), surfaces);
+    if (wake_zones > 0) write_file_atomic(dir_ / ("wakes_" + std::string(tag) + ".dat"), wakes);
+  }
+
+  const RunContext& ctx_;
+  std::filesystem::path dir_;
+};
 
 /// spanwise.csv: per strip of every structured surface, averaged over the window. Forces are
 /// accumulated in the surface's own (body) axes, so rotating blades average consistently.
@@ -517,6 +556,7 @@ std::vector<std::unique_ptr<Output>> make_outputs(const RunContext& ctx) {
   std::vector<std::unique_ptr<Output>> out;
   out.push_back(std::make_unique<LoadsCsv>(ctx));
   if (ctx.c.vtk) out.push_back(std::make_unique<VtkSeries>(ctx));
+  if (ctx.c.tecplot) out.push_back(std::make_unique<TecplotSeries>(ctx));
   if (ctx.c.probes.cols() > 0) out.push_back(std::make_unique<ProbesCsv>(ctx));
   out.push_back(std::make_unique<SpanwiseCsv>(ctx));
   if (ctx.c.has_rotor() && ctx.c.type == SimulationType::Unsteady) out.push_back(std::make_unique<AzimuthalCsv>(ctx));

@@ -8,7 +8,9 @@ output.vtk_format = "binary" (the default, appended raw) and "ascii", and reads 
 with vtkXMLPolyDataReader: it must parse without an error, hold as many points and polygons as
 the solver had nodes and rings (summary.json, and the .pvd's list of files), carry the arrays
 G, dCp and normal (surfaces) or G (wakes) with one value per cell, and the binary file must
-hold the ASCII file's numbers to the ASCII file's 10 digits. Exit code 0 when all holds.
+hold the ASCII file's numbers to the ASCII file's 10 digits. The rotor also writes Tecplot ASCII
+(output.tecplot), read with vtkTecplotReader: each zone has its .vtp's points, cells and G.
+Exit code 0 when all holds.
 """
 import json
 import os
@@ -44,6 +46,22 @@ def read(path):
     return reader.GetOutput()
 
 
+def read_tecplot(path):
+    """The zones of a Tecplot ASCII file as {zone title: dataset}, through vtkTecplotReader (its
+    warnings about SOLUTIONTIME and STRANDID, which it does not support, are not errors)."""
+    reader = vtk.vtkTecplotReader()
+    errors = ErrorObserver()
+    reader.AddObserver("ErrorEvent", errors)
+    reader.SetFileName(path)
+    vtk.vtkObject.GlobalWarningDisplayOff()
+    reader.Update()
+    vtk.vtkObject.GlobalWarningDisplayOn()
+    if errors.messages:
+        raise AssertionError("%s: VTK reported %s" % (path, errors.messages))
+    out = reader.GetOutput()
+    return {out.GetMetaData(i).Get(vtk.vtkCompositeDataSet.NAME()): out.GetBlock(i) for i in range(out.GetNumberOfBlocks())}
+
+
 def arrays(poly):
     cells = poly.GetCellData()
     return {cells.GetArrayName(i): vtk_to_numpy(cells.GetArray(i)) for i in range(cells.GetNumberOfArrays())}
@@ -67,7 +85,8 @@ def main():
     os.makedirs(scratch, exist_ok=True)
     cases = {
         "rotor": (os.path.join(source, "cases/caradonna-tung/collective-8.toml"),
-                  ["simulation.revolutions=0.5", "simulation.average_revolutions=0.25", "output.every=6"]),
+                  ["simulation.revolutions=0.5", "simulation.average_revolutions=0.25", "output.every=6",
+                   "output.tecplot=true"]),
         "sphere": (os.path.join(source, "cases/sphere/sphere.toml"), []),
     }
     files = 0
@@ -97,7 +116,26 @@ def main():
                     last_wake_nodes += poly.GetNumberOfPoints()
                 data.setdefault(fmt, {})[f] = (vtk_to_numpy(poly.GetPoints().GetData()).copy(), a)
                 files += 1
+            tecdir = os.path.join(out, "tecplot")
+            for f in sorted(os.listdir(tecdir)) if os.path.isdir(tecdir) else []:
+                # surfaces_<step>.dat / wakes_<step>.dat: one zone per surface (wake), the .vtp's cells.
+                kind, step = f[:-4].split("_")
+                zones = read_tecplot(os.path.join(tecdir, f))
+                check(len(zones) > 0, "%s: no zones" % f)
+                for title, block in zones.items():
+                    surface = title[:-5] if kind == "wakes" else title
+                    vtp = "%s_%s_%s.vtp" % (surface, "wake" if kind == "wakes" else "surface", step)
+                    xyz, a = data[fmt][vtp]
+                    check(block.GetNumberOfPoints() == xyz.shape[0] and block.GetNumberOfCells() == a["G"].shape[0],
+                          "%s, zone %s: not the cells of %s" % (f, title, vtp))
+                    # vtkTecplotReader keeps single precision: agreement to float32's 6e-8, with a margin.
+                    g = vtk_to_numpy(block.GetCellData().GetArray("G")).astype(float)
+                    check(abs(g - a["G"]).max() <= 1e-6 * max(1e-30, float(abs(a["G"]).max())), "%s, zone %s: G" % (f, title))
+                    pts = vtk_to_numpy(block.GetPoints().GetData()).astype(float)
+                    check(abs(pts - xyz).max() <= 1e-6 * max(1.0, float(abs(xyz).max())), "%s, zone %s: points" % (f, title))
+                files += 1
             if name == "rotor":
+                check(os.path.isdir(tecdir), "%s: no tecplot/ folder" % out)
                 check(last_wake_nodes == summary["wake_nodes"],
                       "%s: the last wake files hold %d points, summary.json %d wake nodes"
                       % (vtkdir, last_wake_nodes, summary["wake_nodes"]))
