@@ -1090,6 +1090,7 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     c.vtk_every = static_cast<int>(r.integer("every", 1, 1, 1000000000));
     c.vtk_encoding = r.choice("vtk_format", "binary", {"binary", "ascii"}) == "ascii" ? VtkEncoding::Ascii : VtkEncoding::Binary;
     c.tecplot = r.boolean("tecplot", false);
+    c.hdf5 = r.boolean("hdf5", false);
     c.probes_average = r.boolean("probes_average", false);
     c.checkpoint_every = static_cast<int>(r.integer("checkpoint_every", 0, 0, 1000000000));
     if (c.checkpoint_every > 0 && c.type != SimulationType::Unsteady)

@@ -164,6 +164,7 @@ struct CaseSpec {
   int vtk_every = 1;                     ///< output.every
   VtkEncoding vtk_encoding = VtkEncoding::Binary;  ///< output.vtk_format
   bool tecplot = false;                  ///< output.tecplot
+  bool hdf5 = false;                     ///< output.hdf5 (results.h5)
   int checkpoint_every = 0;              ///< output.checkpoint_every (steps; 0: none)
   /// The case file's tables with the --set overrides applied, as TOML text: what a checkpoint
   /// records of its case, so that a restart against a changed case is refused (case_differences).

@@ -173,13 +173,13 @@ uint64_t Checkpoint::checksum() const {
   return f.h;
 }
 
-void Checkpoint::write(const std::filesystem::path& file) const {
+void Checkpoint::write(const std::filesystem::path& file, const std::string& format) const {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const std::filesystem::path partial = file.string() + ".partial";
   {
     Handle f{H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
     if (f < 0) fail(partial, "cannot create the file");
-    string_attribute(f, "format", "fastwake-checkpoint");
+    string_attribute(f, "format", format);
     number_attribute(f, "version", H5T_NATIVE_INT, kVersion);
     number_attribute(f, "step", H5T_NATIVE_LONG, static_cast<long>(step));
     number_attribute(f, "checksum", H5T_NATIVE_UINT64, checksum());
@@ -217,7 +217,7 @@ void Checkpoint::write(const std::filesystem::path& file) const {
   if (ec) fail(file, "cannot rename " + partial.string() + " into place: " + ec.message());
 }
 
-Checkpoint Checkpoint::read(const std::filesystem::path& file) {
+Checkpoint Checkpoint::read(const std::filesystem::path& file, const std::string& expected) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   if (!std::filesystem::exists(file)) fail(file, "no such file (the run wrote no checkpoint: output.checkpoint_every)");
   if (H5Fis_hdf5(file.c_str()) <= 0) fail(file, "not an HDF5 file");
@@ -227,7 +227,8 @@ Checkpoint Checkpoint::read(const std::filesystem::path& file) {
   int version = 0;
   long step = -1;
   uint64_t stored = 0;
-  if (!read_string_attribute(f, "format", format) || format != "fastwake-checkpoint") fail(file, "not a FastWake checkpoint");
+  if (!read_string_attribute(f, "format", format) || format != expected)
+    fail(file, expected == "fastwake-checkpoint" ? "not a FastWake checkpoint" : "not a FastWake file of format " + expected);
   if (!read_number_attribute(f, "version", H5T_NATIVE_INT, version) || version != kVersion)
     fail(file, "format version " + std::to_string(version) + ", this FastWake reads version " + std::to_string(kVersion));
   if (!read_number_attribute(f, "step", H5T_NATIVE_LONG, step) || !read_number_attribute(f, "checksum", H5T_NATIVE_UINT64, stored))

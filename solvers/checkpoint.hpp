@@ -45,10 +45,13 @@ class Checkpoint {
   /// FNV-1a over the entries (name order), as stored in the file's `checksum` attribute.
   uint64_t checksum() const;
   /// Writes the checkpoint atomically (<file>.partial, then a rename); throws std::runtime_error.
-  void write(const std::filesystem::path& file) const;
-  /// Reads a checkpoint; throws std::runtime_error naming the file and what is wrong with it (not
-  /// HDF5, not a FastWake checkpoint, another format version, a checksum that does not match).
-  static Checkpoint read(const std::filesystem::path& file);
+  /// `format` is the root's format attribute: the same file layout also holds results.h5's time
+  /// histories ("fastwake-results").
+  void write(const std::filesystem::path& file, const std::string& format = "fastwake-checkpoint") const;
+  /// Reads a checkpoint (or another file of this layout with its `format`); throws
+  /// std::runtime_error naming the file and what is wrong with it (not HDF5, not of this format,
+  /// another format version, a checksum that does not match).
+  static Checkpoint read(const std::filesystem::path& file, const std::string& format = "fastwake-checkpoint");
 
   static constexpr int kVersion = 1;
 

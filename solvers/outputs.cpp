@@ -18,7 +18,7 @@ namespace fastwake {
 
 std::vector<std::string> output_files() {
   return {"loads.csv", "summary.json", "spanwise.csv", "azimuthal.csv", "probes.csv", "trim.json", "vtk", "tecplot",
-          "checkpoint.h5", "checkpoint.h5.partial"};
+          "results.h5", "checkpoint.h5", "checkpoint.h5.partial"};
 }
 
 namespace {
@@ -36,13 +36,15 @@ std::vector<std::string> lines_of(const std::string& s) {
   return out;
 }
 
-/// loads.csv: one row per step, appended and flushed every step, so a stopped run keeps its history.
-class LoadsCsv final : public Output {
- public:
-  explicit LoadsCsv(const RunContext& ctx)
-      : verify_column_(ctx.c.type == SimulationType::Unsteady && ctx.c.evaluator != EvaluatorKind::Direct &&
-                       ctx.c.fmm_verify_every > 0) {
-    std::vector<std::string> header{"step", "time", "CFx", "CFy", "CFz", "CMx", "CMy", "CMz"};
+/// The columns of loads.csv, and one step's values (shared by loads.csv and results.h5).
+struct LoadsColumns {
+  std::vector<std::string> header;
+  std::vector<bool> profile;  ///< per group: a CQ_profile column (rotors with a section polar)
+  bool verify = false;        ///< a verify_rel_l2 column (NaN where not measured)
+
+  explicit LoadsColumns(const RunContext& ctx)
+      : header{"step", "time", "CFx", "CFy", "CFz", "CMx", "CMy", "CMz"},
+        verify(ctx.c.type == SimulationType::Unsteady && ctx.c.evaluator != EvaluatorKind::Direct && ctx.c.fmm_verify_every > 0) {
     for (const auto& g : ctx.cfg.groups) {
       for (const char* k : {"CFx", "CFy", "CFz", "CMx", "CMy", "CMz"}) header.push_back(g + "." + k);
       if (ctx.cfg.rotor_sum(g)) {
@@ -56,8 +58,38 @@ class LoadsCsv final : public Output {
           for (const char* k : {"CMx_hub", "CMy_hub", "CMz_hub"}) header.push_back(g + "." + k);
       }
     }
-    for (const auto& g : ctx.cfg.groups) profile_.push_back(ctx.cfg.rotor(g) && ctx.cfg.rotor(g)->polar);
-    if (verify_column_) header.push_back("verify_rel_l2");
+    for (const auto& g : ctx.cfg.groups) profile.push_back(ctx.cfg.rotor(g) && ctx.cfg.rotor(g)->polar);
+    if (verify) header.push_back("verify_rel_l2");
+  }
+
+  /// The values of `header`, the step first.
+  std::vector<double> row(const StepRecord& r) const {
+    std::vector<double> v{static_cast<double>(r.step), r.time};
+    auto six = [&](const Coefficients& c) {
+      for (int i = 0; i < 3; ++i) v.push_back(c.CF(i));
+      for (int i = 0; i < 3; ++i) v.push_back(c.CM(i));
+    };
+    six(r.coefficients.total.body);
+    for (const auto& g : r.coefficients.groups) {
+      six(g.c.body);
+      if (g.rotor) {
+        v.push_back(g.CT);
+        v.push_back(g.CQ);
+        if (profile[static_cast<size_t>(&g - r.coefficients.groups.data())]) v.push_back(g.CQ_profile);
+        if (g.hub)
+          for (int i = 0; i < 3; ++i) v.push_back(g.CM_hub(i));
+      }
+    }
+    if (verify) v.push_back(r.verify_error);
+    return v;
+  }
+};
+
+/// loads.csv: one row per step, appended and flushed every step, so a stopped run keeps its history.
+class LoadsCsv final : public Output {
+ public:
+  explicit LoadsCsv(const RunContext& ctx) : columns_(ctx) {
+    const std::vector<std::string>& header = columns_.header;
     const std::filesystem::path file = ctx.dir / "loads.csv";
     std::string head;
     for (size_t i = 0; i < header.size(); ++i) head += (i ? "," : "") + header[i];
@@ -87,36 +119,58 @@ class LoadsCsv final : public Output {
   }
 
   void step(const StepRecord& r) override {
-    auto put = [&](double v) { out_ << ',' << csv_number(v); };
-    auto six = [&](const Coefficients& c) {
-      for (int i = 0; i < 3; ++i) put(c.CF(i));
-      for (int i = 0; i < 3; ++i) put(c.CM(i));
-    };
+    const std::vector<double> v = columns_.row(r);
     out_ << r.step;
-    put(r.time);
-    six(r.coefficients.total.body);
-    for (const auto& g : r.coefficients.groups) {
-      six(g.c.body);
-      if (g.rotor) {
-        put(g.CT);
-        put(g.CQ);
-        if (profile_[&g - r.coefficients.groups.data()]) put(g.CQ_profile);
-        if (g.hub)
-          for (int i = 0; i < 3; ++i) put(g.CM_hub(i));
-      }
-    }
-    if (verify_column_) {
-      if (std::isnan(r.verify_error)) out_ << ",";
-      else put(r.verify_error);
+    const size_t last = columns_.verify ? v.size() - 1 : v.size();
+    for (size_t i = 1; i < last; ++i) out_ << ',' << csv_number(v[i]);
+    if (columns_.verify) {
+      if (std::isnan(v.back())) out_ << ",";
+      else out_ << ',' << csv_number(v.back());
     }
     out_ << "\n";
     out_.flush();
   }
 
  private:
-  bool verify_column_;
-  std::vector<bool> profile_;  ///< per group: a CQ_profile column (rotors with a section polar)
+  LoadsColumns columns_;
   std::ofstream out_;
+};
+
+/// results.h5 (output.hdf5): loads.csv's time histories at full precision, one dataset per
+/// column ("loads.<column>", one value per step), written at the end of a successful run.
+class ResultsHdf5 final : public Output {
+ public:
+  explicit ResultsHdf5(const RunContext& ctx) : ctx_(ctx), columns_(ctx) {}
+  void step(const StepRecord& r) override { rows_.push_back(columns_.row(r)); }
+  void finish(Simulation& sim, const RunReport&) override {
+    ScopedTimer t(sim.times(), "output");
+    Checkpoint f;
+    f.step = rows_.empty() ? -1 : static_cast<int>(rows_.back()[0]);
+    for (size_t c = 0; c < columns_.header.size(); ++c) {
+      std::vector<double> v;
+      for (const auto& row : rows_) v.push_back(row[c]);
+      f.put("loads." + columns_.header[c], v);
+    }
+    f.put_string("case.name", ctx_.c.name);
+    f.put_string("case.effective_toml", ctx_.c.effective_toml);
+    f.write(ctx_.dir / "results.h5", "fastwake-results");
+  }
+  void save(Checkpoint& c) const override {
+    std::vector<double> all;
+    for (const auto& row : rows_) all.insert(all.end(), row.begin(), row.end());
+    c.put("results.rows", all, static_cast<long>(rows_.size()));
+  }
+  void restore(const Checkpoint& c) override {
+    const Eigen::MatrixXd m = c.matrix("results.rows");
+    rows_.assign(static_cast<size_t>(m.rows()), std::vector<double>(static_cast<size_t>(m.cols())));
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index k = 0; k < m.cols(); ++k) rows_[static_cast<size_t>(r)][static_cast<size_t>(k)] = m(r, k);
+  }
+
+ private:
+  const RunContext& ctx_;
+  LoadsColumns columns_;
+  std::vector<std::vector<double>> rows_;
 };
 
 /// vtk/: surfaces (dCp, G, normals) and wakes (G, and rc when cores grow) every output.every
@@ -557,6 +611,7 @@ std::vector<std::unique_ptr<Output>> make_outputs(const RunContext& ctx) {
   out.push_back(std::make_unique<LoadsCsv>(ctx));
   if (ctx.c.vtk) out.push_back(std::make_unique<VtkSeries>(ctx));
   if (ctx.c.tecplot) out.push_back(std::make_unique<TecplotSeries>(ctx));
+  if (ctx.c.hdf5) out.push_back(std::make_unique<ResultsHdf5>(ctx));
   if (ctx.c.probes.cols() > 0) out.push_back(std::make_unique<ProbesCsv>(ctx));
   out.push_back(std::make_unique<SpanwiseCsv>(ctx));
   if (ctx.c.has_rotor() && ctx.c.type == SimulationType::Unsteady) out.push_back(std::make_unique<AzimuthalCsv>(ctx));

@@ -9,7 +9,7 @@ Checks, exit code 0 when all hold:
   FMM's work count below direct summation's;
 * a Vatistas core slows the flow inside it;
 * a case given as a dict runs and gives the bits of the same case run by the fastwake command;
-  loads.csv comes back as arrays;
+  loads.csv comes back as arrays; results.h5 and checkpoint.h5 read by h5py (python3-h5py);
 * a bad case raises fastwake.InputError naming the key; bad arrays raise ValueError.
 """
 import json
@@ -78,10 +78,24 @@ def main():
     check(r["total"]["CL"] == cl_cli, "dict case: CL %r, the command's %r" % (r["total"]["CL"], cl_cli))
     check(0.25 < r["total"]["CL"] < 0.35, "dict case: CL %r of an AR-4 wing at 5 deg" % r["total"]["CL"])
     check(len(r["loads"]["step"]) == 1 and r["loads"]["CFz"][0] == r["loads"]["CFz"][0], "dict case: loads.csv")
-    unsteady = fastwake.run(os.path.join(source, "cases/caradonna-tung/collective-8.toml"), os.path.join(scratch, "rotor"),
-                            set=["simulation.revolutions=0.5", "simulation.average_revolutions=0.25", "output.vtk=false"])
+    rotor_dir = os.path.join(scratch, "rotor")
+    unsteady = fastwake.run(os.path.join(source, "cases/caradonna-tung/collective-8.toml"), rotor_dir,
+                            set=["simulation.revolutions=0.5", "simulation.average_revolutions=0.25", "output.vtk=false",
+                                 "output.hdf5=true", "output.checkpoint_every=10"])
     check(len(unsteady["loads"]["rotor.CT"]) == 19, "rotor: %d rows" % len(unsteady["loads"]["rotor.CT"]))
     check(unsteady["groups_average"]["rotor"]["CT"] > 0, "rotor: no thrust")
+    # results.h5 and checkpoint.h5 read by h5py (Debian's python3-h5py), an HDF5 reader of its own.
+    import h5py
+    with h5py.File(os.path.join(rotor_dir, "results.h5"), "r") as f:
+        check(f.attrs["format"] == b"fastwake-results", "results.h5: format %r" % f.attrs["format"])
+        ct = f["loads.rotor.CT"][()]
+        csv_ct = unsteady["loads"]["rotor.CT"]
+        check(ct.shape == csv_ct.shape and np.abs(ct - csv_ct).max() <= 1e-11 * np.abs(ct).max(),
+              "results.h5: rotor.CT is not loads.csv's")
+        check(list(f["loads.step"][()]) == list(range(19)), "results.h5: steps")
+    with h5py.File(os.path.join(rotor_dir, "checkpoint.h5"), "r") as f:
+        check(f.attrs["format"] == b"fastwake-checkpoint" and f.attrs["step"] == 10, "checkpoint.h5: %r" % dict(f.attrs))
+        check(f["wake.0.nodes"].shape[0] == 3 and f["solver.G"].shape == (180,), "checkpoint.h5: shapes")
 
     bad = dict(case, surface=[dict(case["surface"][0], banana=1)])
     try:
