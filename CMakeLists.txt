@@ -20,6 +20,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(nanoflann REQUIRED)
+find_package(assimp REQUIRED)
 
 # Warnings are errors in FastWake's own targets only (never exported to users).
 add_library(fastwake_warnings INTERFACE)

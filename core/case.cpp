@@ -696,10 +696,10 @@ void read_mesh_file(Reader& r, const toml::table& t, const Context& ctx, Surface
   // First pass with a tolerance relative to the mesh's size (the size is known only after reading).
   ObjImport in;
   try {
-    in = read_obj(path, 0.0);
+    in = read_mesh(path, 0.0);
     Mesh& m = in.mesh;
     const double size = (m.nodes.rowwise().maxCoeff() - m.nodes.rowwise().minCoeff()).norm();
-    in = read_obj(path, tol.value_or(1e-6 * size) / scale);
+    in = read_mesh(path, tol.value_or(1e-6 * size) / scale);
   } catch (const MeshFileError& e) {
     r.fail(t.get("file"), "file", e.what());
   }

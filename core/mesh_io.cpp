@@ -1,11 +1,16 @@
 #include "core/mesh_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 
 #include "core/point_search.hpp"
 
@@ -53,6 +58,10 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance) {
     }
   }
   if (faces.empty()) throw MeshFileError(file.string() + ": no faces ('f' lines) in the mesh file");
+  return merged_mesh(verts, faces, merge_tolerance);
+}
+
+ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::Vector4i>& faces, double merge_tolerance) {
   ObjImport out;
   out.file_vertices = static_cast<int>(verts.size());
   Points p(3, static_cast<Eigen::Index>(verts.size()));
@@ -94,6 +103,48 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance) {
   out.mesh.panels.resize(4, static_cast<Eigen::Index>(kept.size()));
   for (size_t i = 0; i < kept.size(); ++i) out.mesh.panels.col(static_cast<Eigen::Index>(i)) = kept[i];
   return out;
+}
+
+ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tolerance) {
+  if (!std::filesystem::exists(file)) throw MeshFileError(file.string() + ": cannot open mesh file");
+  Assimp::Importer importer;
+  // The node hierarchy's transforms baked into the vertices; nothing else changed (no vertex
+  // joining or triangulation: the merge below and the quads are FastWake's own).
+  const aiScene* scene = importer.ReadFile(file.string(), aiProcess_PreTransformVertices);
+  if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
+    throw MeshFileError(file.string() + ": " + (importer.GetErrorString()[0] ? importer.GetErrorString() : "cannot read the mesh"));
+  std::vector<Vec3> verts;
+  std::vector<Eigen::Vector4i> faces;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene->mMeshes[m];
+    const int base = static_cast<int>(verts.size());
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+      const aiVector3D& x = mesh.mVertices[v];
+      const Vec3 p(x.x, x.y, x.z);
+      if (!p.allFinite())
+        throw MeshFileError(file.string() + ": vertex " + std::to_string(v + 1) + " of mesh " + std::to_string(m + 1) +
+                            " has a coordinate that is not a finite number");
+      verts.push_back(p);
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices < 3) continue;  // points and lines are no panels
+      const unsigned* k = face.mIndices;
+      auto at = [&](unsigned i) { return base + static_cast<int>(k[i]); };
+      if (face.mNumIndices == 3) faces.emplace_back(at(0), at(1), at(2), at(2));
+      else if (face.mNumIndices == 4) faces.emplace_back(at(0), at(1), at(2), at(3));
+      else
+        for (unsigned i = 1; i + 1 < face.mNumIndices; ++i) faces.emplace_back(at(0), at(i), at(i + 1), at(i + 1));
+    }
+  }
+  if (faces.empty()) throw MeshFileError(file.string() + ": no faces in the mesh file");
+  return merged_mesh(verts, faces, merge_tolerance);
+}
+
+ObjImport read_mesh(const std::filesystem::path& file, double merge_tolerance) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".obj" ? read_obj(file, merge_tolerance) : read_mesh_library(file, merge_tolerance);
 }
 
 }  // namespace fastwake

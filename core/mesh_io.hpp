@@ -1,7 +1,10 @@
 #pragma once
-// Surface-mesh import: Wavefront OBJ. Only the case layer calls this (the one layer that reads files).
+// Surface-mesh import: Wavefront OBJ by FastWake's own reader (messages with line numbers), every
+// other format (STL, PLY, glTF, 3MF, …) through the Open Asset Import Library (Debian's
+// libassimp-dev). Only the case layer calls this (the one layer that reads files).
 #include <filesystem>
 #include <stdexcept>
+#include <vector>
 
 #include "core/geometry.hpp"
 
@@ -26,5 +29,18 @@ struct ObjImport {
 /// as in docs/cli.md, "Conventions" (counter-clockwise seen from the normal side: OBJ's own convention).
 /// Throws MeshFileError "FILE:LINE: what" on bad input.
 ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance);
+
+/// The same for any format the Open Asset Import Library reads (STL, ASCII or binary; PLY; and
+/// more), every mesh of the file's scene with its node transforms applied; points and lines are
+/// skipped, polygons of more than four corners become triangle fans, and the vertices are merged
+/// as read_obj() merges them. Throws MeshFileError "FILE: what".
+ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tolerance);
+
+/// read_obj() for .obj files (any case of the extension), read_mesh_library() for the others.
+ObjImport read_mesh(const std::filesystem::path& file, double merge_tolerance);
+
+/// The mesh of these vertices and faces (4 indices; a triangle repeats its last) with vertices
+/// closer than merge_tolerance merged, collapsed faces dropped and unused vertices removed.
+ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::Vector4i>& faces, double merge_tolerance);
 
 }  // namespace fastwake

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -234,6 +235,80 @@ TEST_F(ClosedCli, ObjImportMergesNodesAndChecksTheMesh) {
   const Result open = fastwake("check '" + obj.string() + "' --set surface.0.closed=false");
   EXPECT_EQ(open.code, 2);
   EXPECT_HAS(open.err, "imported meshes are closed bodies in this version");
+}
+
+/// The cube sphere's mesh as ASCII PLY (shared vertices, quads) or as ASCII STL and OBJ of its
+/// triangles (each quad split into (0, 1, 2) and (0, 2, 3); STL repeats the vertices of every facet).
+std::string cube_sphere_ply(int divisions) {
+  fastwake::SphereParams p;
+  p.mesh = fastwake::SphereMesh::CubeSphere;
+  p.cube_divisions = divisions;
+  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  std::ostringstream os;
+  os.precision(17);
+  os << "ply\nformat ascii 1.0\nelement vertex " << m.num_nodes() << "\nproperty double x\nproperty double y\n"
+     << "property double z\nelement face " << m.num_panels() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (int i = 0; i < m.num_nodes(); ++i) os << m.nodes(0, i) << " " << m.nodes(1, i) << " " << m.nodes(2, i) << "\n";
+  for (int f = 0; f < m.num_panels(); ++f)
+    os << "4 " << m.panels(0, f) << " " << m.panels(1, f) << " " << m.panels(2, f) << " " << m.panels(3, f) << "\n";
+  return os.str();
+}
+std::string cube_sphere_triangles(int divisions, bool stl) {
+  fastwake::SphereParams p;
+  p.mesh = fastwake::SphereMesh::CubeSphere;
+  p.cube_divisions = divisions;
+  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  std::ostringstream os;
+  os.precision(17);
+  if (stl) os << "solid sphere\n";
+  int v = 0;
+  for (int f = 0; f < m.num_panels(); ++f)
+    for (const std::array<int, 3>& t : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+      const Eigen::Vector3d a = m.nodes.col(m.panels(t[0], f)), b = m.nodes.col(m.panels(t[1], f)), c = m.nodes.col(m.panels(t[2], f));
+      const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+      if (stl) {
+        os << "facet normal " << n.x() << " " << n.y() << " " << n.z() << "\nouter loop\n";
+        for (const Eigen::Vector3d& x : {a, b, c}) os << "vertex " << x.x() << " " << x.y() << " " << x.z() << "\n";
+        os << "endloop\nendfacet\n";
+      } else {
+        for (const Eigen::Vector3d& x : {a, b, c}) os << "v " << x.x() << " " << x.y() << " " << x.z() << "\n";
+        os << "f " << v + 1 << " " << v + 2 << " " << v + 3 << "\n";
+        v += 3;
+      }
+    }
+  if (stl) os << "endsolid sphere\n";
+  return os.str();
+}
+
+// STL and PLY come through the Open Asset Import Library (core/mesh_io.hpp) and give the solution
+// of the same panels read from OBJ or made by the generator, to its single-precision coordinates
+// (Debian's Assimp keeps floats, as binary STL itself does: 6e-8 relative); a file it cannot read
+// is refused with the file's name.
+TEST_F(ClosedCli, StlAndPlyThroughTheAssetLibraryGiveTheSamePanels) {
+  write("sphere.ply", cube_sphere_ply(6));
+  write("sphere.stl", cube_sphere_triangles(6, true));
+  write("triangles.obj", cube_sphere_triangles(6, false));
+  write("bad.stl", "solid broken\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n");
+  const std::string head = "[freestream]\nvelocity = [1.0, 0.0, 0.0]\n[output]\nvtk = false\nprobes = [[1.5, 0.0, 0.0], [0.3, 0.2, 1.4]]\n";
+  auto run = [&](const std::string& tag, const std::string& surface) {
+    const fs::path c = write(tag + ".toml", head + "[[surface]]\n" + surface);
+    const Result r = fastwake("run '" + c.string() + "' --quiet --out '" + (dir_ / tag).string() + "'");
+    EXPECT_EQ(r.code, 0) << tag << ": " << r.err;
+    return probes(dir_ / tag);
+  };
+  const Eigen::MatrixXd gen = run("gen", "generator = \"sphere\"\nmesh = \"cube-sphere\"\ncube_divisions = 6\n");
+  const Eigen::MatrixXd ply = run("ply", "generator = \"mesh\"\nfile = \"sphere.ply\"\n");
+  const Eigen::MatrixXd obj = run("obj", "generator = \"mesh\"\nfile = \"triangles.obj\"\n");
+  const Eigen::MatrixXd stl = run("stl", "generator = \"mesh\"\nfile = \"sphere.stl\"\n");
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "ply" / "summary.json"))["bound_panels"], 6 * 36);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "stl" / "summary.json"))["bound_panels"], 2 * 6 * 36);
+  EXPECT_LT((ply - gen).norm(), 1e-6 * gen.norm()) << "PLY quads against the generator's";
+  EXPECT_LT((stl - obj).norm(), 1e-6 * obj.norm()) << "STL triangles, merged, against the same triangles from OBJ";
+  EXPECT_GT((stl - gen).norm(), 1e-5 * gen.norm()) << "the triangles are another lattice than the quads";
+  const Result bad = fastwake("check '" + write("bad.toml", head + "[[surface]]\ngenerator = \"mesh\"\nfile = \"bad.stl\"\n").string() + "'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_HAS(bad.err, "key 'surface[0].file': ");
+  EXPECT_HAS(bad.err, "bad.stl: ");
 }
 
 // The rotor over the fuselage, coarsened: after two revolutions the tip vortices have passed the
