@@ -219,6 +219,16 @@ std::string describe_case(const CaseSpec& c) {
   os << "  " << panels << " bound panels in all\n";
   if (c.linear == LinearSolverKind::Gmres) describe_gmres(os, c);
   if (c.probes.cols() > 0) os << "  " << c.probes.cols() << " velocity probes (probes.csv)\n";
+  // What the run writes besides loads.csv, spanwise.csv and summary.json (docs/cli.md).
+  std::string files;
+  if (c.vtk)
+    files += std::string(", vtk/ (") + (c.vtk_encoding == VtkEncoding::Ascii ? "ASCII" : "binary") +
+             (unsteady ? ", every " + std::to_string(c.vtk_every) + " steps" : std::string()) + ")";
+  if (c.tecplot) files += ", tecplot/";
+  if (c.hdf5) files += ", results.h5";
+  if (c.checkpoint_every > 0)
+    files += ", checkpoint.h5 every " + std::to_string(c.checkpoint_every) + " steps (fastwake run --restart DIR goes on from it)";
+  if (!files.empty()) os << "  also writes" << files.substr(1) << "\n";
   return os.str();
 }
 
