@@ -21,6 +21,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(assimp REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(Gmsh REQUIRED)  # cmake/FindGmsh.cmake: Debian's libgmsh-dev has no CMake configuration
 
 # Warnings are errors in FastWake's own targets only (never exported to users).
 add_library(fastwake_warnings INTERFACE)
@@ -59,7 +61,7 @@ configure_package_config_file(cmake/FastWakeConfig.cmake.in ${CMAKE_CURRENT_BINA
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FastWake)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/FastWakeConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FastWake)
+              cmake/FindGmsh.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FastWake)
 
 if(FASTWAKE_BUILD_TESTS)
   enable_testing()

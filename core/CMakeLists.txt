@@ -19,5 +19,5 @@ target_include_directories(fastwake_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOUR
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fastwake> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fastwake_core
   PUBLIC Eigen3::Eigen
-  PRIVATE nanoflann::nanoflann assimp::assimp OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json $<BUILD_INTERFACE:fastwake_warnings>)
+  PRIVATE nanoflann::nanoflann assimp::assimp Gmsh::Gmsh OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json $<BUILD_INTERFACE:fastwake_warnings>)
 target_compile_definitions(fastwake_core PRIVATE FASTWAKE_VERSION="${PROJECT_VERSION}")

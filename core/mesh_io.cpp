@@ -4,9 +4,13 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
+
+#include <gmsh.h>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -141,10 +145,60 @@ ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tole
   return merged_mesh(verts, faces, merge_tolerance);
 }
 
+ObjImport read_msh(const std::filesystem::path& file, double merge_tolerance) {
+  if (!std::filesystem::exists(file)) throw MeshFileError(file.string() + ": cannot open mesh file");
+  // Gmsh's API is one global state: one reader at a time, initialised and finalised around it.
+  static std::mutex gmsh_lock;
+  const std::lock_guard<std::mutex> hold(gmsh_lock);
+  std::vector<Vec3> verts;
+  std::vector<Eigen::Vector4i> faces;
+  std::string error;
+  gmsh::initialize(0, nullptr, false);
+  try {
+    gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::option::setNumber("General.AbortOnError", 3);  // errors as exceptions
+    gmsh::open(file.string());
+    std::vector<std::size_t> tags;
+    std::vector<double> xyz, param;
+    gmsh::model::mesh::getNodes(tags, xyz, param, -1, -1, false, false);
+    std::unordered_map<std::size_t, int> index;
+    for (size_t i = 0; i < tags.size(); ++i) {
+      const Vec3 p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      if (!p.allFinite()) throw std::runtime_error("node " + std::to_string(tags[i]) + " has a coordinate that is not a finite number");
+      index[tags[i]] = static_cast<int>(verts.size());
+      verts.push_back(p);
+    }
+    std::vector<int> types;
+    std::vector<std::vector<std::size_t>> elements, nodes;
+    gmsh::model::mesh::getElements(types, elements, nodes, 2, -1);
+    for (size_t t = 0; t < types.size(); ++t) {
+      const int corners = types[t] == 2 ? 3 : types[t] == 3 ? 4 : 0;  // 3-node triangles, 4-node quadrangles
+      if (corners == 0)
+        throw std::runtime_error("surface elements of Gmsh type " + std::to_string(types[t]) +
+                                 ": only 3-node triangles and 4-node quadrangles are panels");
+      for (size_t e = 0; e + corners <= nodes[t].size(); e += static_cast<size_t>(corners)) {
+        int k[4];
+        for (int c = 0; c < corners; ++c) k[c] = index.at(nodes[t][e + static_cast<size_t>(c)]);
+        faces.emplace_back(k[0], k[1], k[2], corners == 4 ? k[3] : k[2]);
+      }
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+  } catch (...) {
+    error = "Gmsh could not read it";
+  }
+  gmsh::finalize();
+  if (!error.empty()) throw MeshFileError(file.string() + ": " + error);
+  if (faces.empty()) throw MeshFileError(file.string() + ": no surface elements (triangles or quadrangles) in the mesh file");
+  return merged_mesh(verts, faces, merge_tolerance);
+}
+
 ObjImport read_mesh(const std::filesystem::path& file, double merge_tolerance) {
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".obj" ? read_obj(file, merge_tolerance) : read_mesh_library(file, merge_tolerance);
+  if (ext == ".obj") return read_obj(file, merge_tolerance);
+  if (ext == ".msh") return read_msh(file, merge_tolerance);
+  return read_mesh_library(file, merge_tolerance);
 }
 
 }  // namespace fastwake

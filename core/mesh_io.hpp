@@ -36,7 +36,13 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance);
 /// as read_obj() merges them. Throws MeshFileError "FILE: what".
 ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tolerance);
 
-/// read_obj() for .obj files (any case of the extension), read_mesh_library() for the others.
+/// The same for a Gmsh mesh (.msh, any version Gmsh reads) through Gmsh's own API (Debian's
+/// libgmsh-dev): every 3-node triangle and 4-node quadrangle of the file's surfaces, in Gmsh's
+/// node order; other surface elements are refused. Throws MeshFileError "FILE: what".
+ObjImport read_msh(const std::filesystem::path& file, double merge_tolerance);
+
+/// read_obj() for .obj files (any case of the extension), read_msh() for .msh, read_mesh_library()
+/// for the others.
 ObjImport read_mesh(const std::filesystem::path& file, double merge_tolerance);
 
 /// The mesh of these vertices and faces (4 indices; a triangle repeats its last) with vertices

@@ -237,6 +237,24 @@ TEST_F(ClosedCli, ObjImportMergesNodesAndChecksTheMesh) {
   EXPECT_HAS(open.err, "imported meshes are closed bodies in this version");
 }
 
+/// The cube sphere's mesh as a Gmsh MSH 2.2 ASCII file (4-node quadrangles, element type 3).
+std::string cube_sphere_msh(int divisions) {
+  fastwake::SphereParams p;
+  p.mesh = fastwake::SphereMesh::CubeSphere;
+  p.cube_divisions = divisions;
+  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  std::ostringstream os;
+  os.precision(17);
+  os << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << m.num_nodes() << "\n";
+  for (int i = 0; i < m.num_nodes(); ++i) os << i + 1 << " " << m.nodes(0, i) << " " << m.nodes(1, i) << " " << m.nodes(2, i) << "\n";
+  os << "$EndNodes\n$Elements\n" << m.num_panels() << "\n";
+  for (int f = 0; f < m.num_panels(); ++f)
+    os << f + 1 << " 3 2 1 1 " << m.panels(0, f) + 1 << " " << m.panels(1, f) + 1 << " " << m.panels(2, f) + 1 << " "
+       << m.panels(3, f) + 1 << "\n";
+  os << "$EndElements\n";
+  return os.str();
+}
+
 /// The cube sphere's mesh as ASCII PLY (shared vertices, quads) or as ASCII STL and OBJ of its
 /// triangles (each quad split into (0, 1, 2) and (0, 2, 3); STL repeats the vertices of every facet).
 std::string cube_sphere_ply(int divisions) {
@@ -280,11 +298,12 @@ std::string cube_sphere_triangles(int divisions, bool stl) {
   return os.str();
 }
 
-// STL and PLY come through the Open Asset Import Library (core/mesh_io.hpp) and give the solution
-// of the same panels read from OBJ or made by the generator, to its single-precision coordinates
-// (Debian's Assimp keeps floats, as binary STL itself does: 6e-8 relative); a file it cannot read
-// is refused with the file's name.
-TEST_F(ClosedCli, StlAndPlyThroughTheAssetLibraryGiveTheSamePanels) {
+// STL and PLY come through the Open Asset Import Library and MSH through Gmsh's API
+// (core/mesh_io.hpp), and give the solution of the same panels read from OBJ or made by the
+// generator: Assimp's to its single-precision coordinates (Debian's Assimp keeps floats, as binary
+// STL itself does: 6e-8 relative), Gmsh's to rounding; a file they cannot read is refused with
+// the file's name.
+TEST_F(ClosedCli, StlPlyAndMshThroughTheirLibrariesGiveTheSamePanels) {
   write("sphere.ply", cube_sphere_ply(6));
   write("sphere.stl", cube_sphere_triangles(6, true));
   write("triangles.obj", cube_sphere_triangles(6, false));
@@ -305,6 +324,15 @@ TEST_F(ClosedCli, StlAndPlyThroughTheAssetLibraryGiveTheSamePanels) {
   EXPECT_LT((ply - gen).norm(), 1e-6 * gen.norm()) << "PLY quads against the generator's";
   EXPECT_LT((stl - obj).norm(), 1e-6 * obj.norm()) << "STL triangles, merged, against the same triangles from OBJ";
   EXPECT_GT((stl - gen).norm(), 1e-5 * gen.norm()) << "the triangles are another lattice than the quads";
+  // Gmsh's own reader (libgmsh): double precision, the generator's panels to rounding.
+  write("sphere.msh", cube_sphere_msh(6));
+  const Eigen::MatrixXd msh = run("msh", "generator = \"mesh\"\nfile = \"sphere.msh\"\n");
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "msh" / "summary.json"))["bound_panels"], 6 * 36);
+  EXPECT_LT((msh - gen).norm(), 1e-10 * gen.norm()) << "MSH quads against the generator's";
+  write("bad.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n");
+  const Result bad_msh = fastwake("check '" + write("badmsh.toml", head + "[[surface]]\ngenerator = \"mesh\"\nfile = \"bad.msh\"\n").string() + "'");
+  EXPECT_EQ(bad_msh.code, 2);
+  EXPECT_HAS(bad_msh.err, "bad.msh: ");
   const Result bad = fastwake("check '" + write("bad.toml", head + "[[surface]]\ngenerator = \"mesh\"\nfile = \"bad.stl\"\n").string() + "'");
   EXPECT_EQ(bad.code, 2);
   EXPECT_HAS(bad.err, "key 'surface[0].file': ");
