@@ -125,23 +125,38 @@ TEST(Restart, AChangedCaseOrADamagedCheckpointIsRefused) {
 }
 
 TEST(Restart, AKilledRunLeavesACheckpointToGoOnFrom) {
-  // SIGKILL at 6 moments of a run that writes a checkpoint every step: each time the checkpoint
-  // in place reads back whole (its checksum matches), and the last of them, continued, ends with
-  // the uninterrupted run's loads.csv.
+  // SIGKILL at 6 moments of a run that writes a checkpoint every step (30–90 % of the command's
+  // own time): each time the checkpoint in place reads back whole (its checksum matches), and the
+  // run continued from it ends with the uninterrupted run's loads.csv.
   const Restart rc("restart_kill");
   const fs::path file = rc.write("r.toml", rotor_case("evaluator = \"direct\"\nconvection = \"euler\""));
   const fs::path whole = rc.dir / "whole", out = rc.dir / "out";
   rc.run_in(file, whole, {"output.checkpoint_every=1"}, false, 1);  // one thread, as the killed runs
-  int restarted = 0;
-  for (int delay_ms : {15, 30, 45, 60, 80, 100}) {
-    fs::remove_all(out);
+  // The kill moments as fractions of the whole command's own time (its start-up included).
+  auto spawn = [&]() {
     const pid_t pid = fork();
-    ASSERT_GE(pid, 0);
     if (pid == 0) {
       execl(FASTWAKE_EXE, FASTWAKE_EXE, "run", file.c_str(), "--quiet", "--threads", "1", "--out", out.c_str(), "--set",
             "output.checkpoint_every=1", static_cast<char*>(nullptr));
       _exit(127);
     }
+    return pid;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    const pid_t pid = spawn();
+    ASSERT_GE(pid, 0);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  int restarted = 0;
+  for (double fraction : {0.3, 0.45, 0.6, 0.7, 0.8, 0.9}) {
+    const auto delay_ms = static_cast<int>(fraction * total_ms);
+    fs::remove_all(out);
+    const pid_t pid = spawn();
+    ASSERT_GE(pid, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     kill(pid, SIGKILL);
     int status = 0;
