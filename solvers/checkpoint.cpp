@@ -120,6 +120,26 @@ void Checkpoint::put_string(const std::string& name, const std::string& text) {
   e.rows = 1;
 }
 
+void Checkpoint::put_strings(const std::string& name, const std::vector<std::string>& lines) {
+  std::string text;
+  for (const std::string& l : lines) {
+    if (l.find('\n') != std::string::npos) throw std::logic_error("Checkpoint::put_strings: a line break in " + name);
+    text += l + "\n";
+  }
+  put_string(name, text);
+}
+
+std::vector<std::string> Checkpoint::strings(const std::string& name) const {
+  const std::string& text = string(name);
+  std::vector<std::string> lines;
+  for (size_t b = 0, e; b < text.size(); b = e + 1) {
+    e = text.find('\n', b);
+    if (e == std::string::npos) e = text.size();
+    lines.push_back(text.substr(b, e - b));
+  }
+  return lines;
+}
+
 bool Checkpoint::has(const std::string& name) const { return entries_.count(name) > 0; }
 
 const Checkpoint::Entry& Checkpoint::entry(const std::string& name, char kind) const {

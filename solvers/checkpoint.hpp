@@ -30,6 +30,8 @@ class Checkpoint {
   void put(const std::string& name, double value) { put(name, std::vector<double>{value}); }
   void put_int(const std::string& name, long value) { put_ints(name, {value}); }
   void put_string(const std::string& name, const std::string& text);
+  /// A list of one-line strings (file names, CSV rows), stored as one string of lines.
+  void put_strings(const std::string& name, const std::vector<std::string>& lines);
 
   bool has(const std::string& name) const;
   /// The entry's values; throws std::runtime_error naming the entry when it is missing or of the
@@ -37,6 +39,7 @@ class Checkpoint {
   const std::vector<double>& doubles(const std::string& name) const;
   const std::vector<long>& ints(const std::string& name) const;
   const std::string& string(const std::string& name) const;
+  std::vector<std::string> strings(const std::string& name) const;
   Eigen::MatrixXd matrix(const std::string& name) const;
   Eigen::VectorXd vector(const std::string& name) const;
   double number(const std::string& name) const;

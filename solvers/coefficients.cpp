@@ -297,17 +297,17 @@ const double* get_coefficients(const double* p, AeroCoefficients& a) {
 void CoefficientAverage::save(Checkpoint& c) const {
   std::vector<double> v;
   put_coefficients(v, sum_.total);
-  std::string names;
+  std::vector<std::string> names;
   std::vector<long> flags;
   for (const GroupCoefficients& g : sum_.groups) {
     put_coefficients(v, g.c);
     v.insert(v.end(), {g.CT, g.CQ, g.CQ_profile, g.mu, g.lambda_c, g.CM_hub.x(), g.CM_hub.y(), g.CM_hub.z()});
-    names += g.name + "\n";
+    names.push_back(g.name);
     flags.push_back((g.rotor ? 1 : 0) + (g.hub ? 2 : 0));
   }
   c.put_int("average.count", n_);
   c.put("average.sums", v);
-  c.put_string("average.groups", names);
+  c.put_strings("average.groups", names);
   c.put_ints("average.flags", flags);
 }
 
@@ -315,14 +315,7 @@ void CoefficientAverage::restore(const Checkpoint& c) {
   n_ = static_cast<int>(c.integer("average.count"));
   const std::vector<double>& v = c.doubles("average.sums");
   const std::vector<long>& flags = c.ints("average.flags");
-  std::vector<std::string> names;
-  {
-    const std::string& all = c.string("average.groups");
-    for (size_t b = 0, e; b < all.size(); b = e + 1) {
-      e = all.find('\n', b);
-      names.push_back(all.substr(b, e - b));
-    }
-  }
+  const std::vector<std::string> names = c.strings("average.groups");
   if (names.size() != flags.size() || v.size() != 9 + 17 * flags.size())
     throw std::runtime_error("checkpoint: the averaging window's sums are inconsistent");
   sum_ = {};

@@ -23,19 +23,6 @@ std::vector<std::string> output_files() {
 
 namespace {
 
-/// Lines of a text, and back (checkpoint strings of file names and CSV rows).
-std::string joined(const std::vector<std::string>& lines) {
-  std::string s;
-  for (const std::string& l : lines) s += l + "\n";
-  return s;
-}
-std::vector<std::string> lines_of(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
-
 /// The columns of loads.csv, and one step's values (shared by loads.csv and results.h5).
 struct LoadsColumns {
   std::vector<std::string> header;
@@ -202,13 +189,13 @@ class VtkSeries final : public Output {
     }
     c.put("vtk.times", times);
     c.put_ints("vtk.parts", parts);
-    c.put_string("vtk.files", joined(files));
+    c.put_strings("vtk.files", files);
     c.put_int("vtk.last_step", last_step_);
   }
   void restore(const Checkpoint& c) override {
     const std::vector<double>& times = c.doubles("vtk.times");
     const std::vector<long>& parts = c.ints("vtk.parts");
-    const std::vector<std::string> files = lines_of(c.string("vtk.files"));
+    const std::vector<std::string> files = c.strings("vtk.files");
     if (times.size() != parts.size() || times.size() != files.size()) throw std::runtime_error("checkpoint: inconsistent vtk entries");
     entries_.clear();
     for (size_t i = 0; i < times.size(); ++i) entries_.push_back({times[i], static_cast<int>(parts[i]), files[i]});
@@ -428,8 +415,8 @@ class AzimuthalCsv final : public Output {
     if (!ctx_.c.has_rotor()) return;
     write_file_atomic(ctx_.dir / "azimuthal.csv", table_.str());
   }
-  void save(Checkpoint& c) const override { c.put_string("azimuthal.rows", joined(table_.rows())); }
-  void restore(const Checkpoint& c) override { table_.set_rows(lines_of(c.string("azimuthal.rows"))); }
+  void save(Checkpoint& c) const override { c.put_strings("azimuthal.rows", table_.rows()); }
+  void restore(const Checkpoint& c) override { table_.set_rows(c.strings("azimuthal.rows")); }
 
  private:
   const RunContext& ctx_;

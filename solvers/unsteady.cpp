@@ -231,10 +231,7 @@ void UnsteadySolver::restore(const Checkpoint& c) {
   // for a rigid configuration, its only LU): the same matrix to the bit.
   initialize_wakes();
   assemble_matrix();
-  if (rigid_)  // GMRES's preconditioner too, which a rigid configuration never rebuilds
-    circulation_->prepare_near_field([&] {
-      return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
-    });
+  if (rigid_) circulation_->prepare_near_field(near_field_factory());  // never rebuilt by a rigid configuration
   step_ = static_cast<int>(c.integer("solver.step"));
   place_surfaces();
   for (size_t s = 0; s < wakes_.size(); ++s) {
@@ -415,6 +412,12 @@ void UnsteadySolver::assemble_matrix() {
   }
 }
 
+CirculationSolver::NearFieldFactory UnsteadySolver::near_field_factory() {
+  return [this] {
+    return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
+  };
+}
+
 void UnsteadySolver::solve_circulations(const Points& v_wake, const Points& onset) {
   Eigen::VectorXd rhs(nb_);
   for (int i = 0; i < nb_; ++i)
@@ -431,9 +434,7 @@ void UnsteadySolver::solve_circulations(const Points& v_wake, const Points& onse
       op = std::make_unique<InfluenceOperator>(*evaluator_, system_, col, cps_, normals_, opt_.rc_bound, opt_.rc_wake);
     }
   }
-  const auto near_field = [&] {
-    return make_near_field(opt_.kernel, lattices_, system_, cps_, normals_, opt_.rc_bound, opt_.linear.gmres.near_radius);
-  };
+  const CirculationSolver::NearFieldFactory near_field = near_field_factory();
   // The viscous correction turns the corrected strips' normals against the kinematic onset.
   solve_with_correction(
       viscous_, rhs, onset, tangents_, normals_,

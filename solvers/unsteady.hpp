@@ -149,6 +149,8 @@ class UnsteadySolver {
   void solve_and_load();
   void assemble_matrix();
   void solve_circulations(const Points& v_wake, const Points& onset);
+  /// GMRES's near-field preconditioner of the current geometry, made when called.
+  CirculationSolver::NearFieldFactory near_field_factory();
   void verify(const Points& x, const Points& u);
 
   std::vector<Surface> surfaces_;

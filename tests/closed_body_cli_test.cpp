@@ -179,11 +179,16 @@ TEST_F(ClosedCli, BadClosedBodyAndProbeInputIsExitCode2) {
 
 /// A cube sphere written as OBJ with every face's corners as separate vertices (jittered by
 /// 1e-12), so that the import must merge them; `flip` reverses face `flip` (−1: none).
-std::string cube_sphere_obj(int divisions, int flip = -1) {
+/// The sphere generator's cube-sphere mesh, the shape every mesh file below is written from.
+fastwake::Mesh cube_sphere_mesh(int divisions) {
   fastwake::SphereParams p;
   p.mesh = fastwake::SphereMesh::CubeSphere;
   p.cube_divisions = divisions;
-  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  return fastwake::make_sphere(p, "s", "s").mesh;
+}
+
+std::string cube_sphere_obj(int divisions, int flip = -1) {
+  const fastwake::Mesh m = cube_sphere_mesh(divisions);
   std::ostringstream os;
   os.precision(17);
   os << "# cube sphere, unmerged\n";
@@ -239,10 +244,7 @@ TEST_F(ClosedCli, ObjImportMergesNodesAndChecksTheMesh) {
 
 /// The cube sphere's mesh as a Gmsh MSH 2.2 ASCII file (4-node quadrangles, element type 3).
 std::string cube_sphere_msh(int divisions) {
-  fastwake::SphereParams p;
-  p.mesh = fastwake::SphereMesh::CubeSphere;
-  p.cube_divisions = divisions;
-  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  const fastwake::Mesh m = cube_sphere_mesh(divisions);
   std::ostringstream os;
   os.precision(17);
   os << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << m.num_nodes() << "\n";
@@ -258,10 +260,7 @@ std::string cube_sphere_msh(int divisions) {
 /// The cube sphere's mesh as ASCII PLY (shared vertices, quads) or as ASCII STL and OBJ of its
 /// triangles (each quad split into (0, 1, 2) and (0, 2, 3); STL repeats the vertices of every facet).
 std::string cube_sphere_ply(int divisions) {
-  fastwake::SphereParams p;
-  p.mesh = fastwake::SphereMesh::CubeSphere;
-  p.cube_divisions = divisions;
-  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  const fastwake::Mesh m = cube_sphere_mesh(divisions);
   std::ostringstream os;
   os.precision(17);
   os << "ply\nformat ascii 1.0\nelement vertex " << m.num_nodes() << "\nproperty double x\nproperty double y\n"
@@ -272,10 +271,7 @@ std::string cube_sphere_ply(int divisions) {
   return os.str();
 }
 std::string cube_sphere_triangles(int divisions, bool stl) {
-  fastwake::SphereParams p;
-  p.mesh = fastwake::SphereMesh::CubeSphere;
-  p.cube_divisions = divisions;
-  const fastwake::Mesh m = fastwake::make_sphere(p, "s", "s").mesh;
+  const fastwake::Mesh m = cube_sphere_mesh(divisions);
   std::ostringstream os;
   os.precision(17);
   if (stl) os << "solid sphere\n";
