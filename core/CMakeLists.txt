@@ -9,6 +9,8 @@ add_library(fastwake_core
   closed_body.cpp
   point_search.cpp
   mesh_io.cpp
+  lifting_mesh.cpp
+  guavlam.cpp
   kinematics.cpp
   case.cpp
   writers.cpp

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "core/lifting_mesh.hpp"
 #include "core/mesh_io.hpp"
 
 namespace fastwake {
@@ -689,6 +690,9 @@ void read_mesh_file(Reader& r, const toml::table& t, const Context& ctx, Surface
   const Vec3 translate = r.vec3("translate", Vec3::Zero());
   const std::optional<double> tol = r.optional_number("merge_tolerance", non_negative, "a non-negative length");
   const bool flip = r.boolean("flip_normals", false);
+  const std::string te = s.closed ? std::string() : r.choice("trailing_edge", "lines", {"lines", "+x", "-x", "+y", "-y", "+z", "-z"});
+  if (s.closed && t.get("trailing_edge"))
+    r.fail(t.get("trailing_edge"), "trailing_edge", "belongs to a lifting mesh (closed = false); a closed body sheds no wake");
   if (f.empty()) return;  // missing: reported by finish()
   std::filesystem::path path(f);
   if (path.is_relative()) path = std::filesystem::path(ctx.file).parent_path() / path;
@@ -715,6 +719,25 @@ void read_mesh_file(Reader& r, const toml::table& t, const Context& ctx, Surface
   } catch (const std::invalid_argument& e) {
     r.fail(t.get("file"), "file", s.mesh_file + ": " + e.what());
   }
+  if (s.closed) return;
+  s.trailing_edge = te;
+  TrailingEdgeMark mark;
+  if (te == "lines") {
+    mark.edges = in.lines;
+    if (mark.edges.empty())
+      r.fail(t.get("file"), "file",
+             s.mesh_file + ": no line elements mark the trailing edge of this lifting mesh (OBJ 'l' records, Gmsh 2-node "
+                           "lines); add them, or give trailing_edge = \"+x\" (or another axis direction) for the side furthest that way");
+  } else {
+    mark.direction = Vec3::Zero();
+    mark.direction(te[1] - 'x') = te[0] == '+' ? 1.0 : -1.0;
+  }
+  try {
+    s.lifting_mesh = std::make_shared<const Surface>(make_lifting_mesh(s.imported, mark, s.name, s.group));
+  } catch (const std::invalid_argument& e) {
+    r.fail(t.get("file"), "file", s.mesh_file + ": " + e.what());
+  }
+  s.imported = s.lifting_mesh->mesh;
 }
 
 /// The mesh of a closed surface, for the closed-surface check.
@@ -734,11 +757,9 @@ SurfaceSpec read_surface(const toml::table& t, size_t index, const Context& ctx)
   const bool closed_generator =
       s.generator == Generator::Sphere || s.generator == Generator::Fuselage || s.generator == Generator::Mesh;
   s.closed = r.boolean("closed", closed_generator);
-  if (s.closed != closed_generator)
+  if (s.closed != closed_generator && s.generator != Generator::Mesh)
     r.fail(t.get("closed"), "closed",
-           s.generator == Generator::Mesh ? std::string("imported meshes are closed bodies in this version (a lifting surface needs a "
-                                               "trailing edge); leave out closed or set it to true")
-           : closed_generator ? "a " + std::string(to_string(s.generator)) + " is a closed body; leave out closed or set it to true"
+           closed_generator ? "a " + std::string(to_string(s.generator)) + " is a closed body; leave out closed or set it to true"
                             : "generator \"" + std::string(to_string(s.generator)) + "\" makes an open (lifting) surface; closed = true needs a "
                               "closed body (generator = \"sphere\")");
   if (s.is_rotor() || s.generator == Generator::FlatPlate) read_section(r, t, s.section);
@@ -769,6 +790,7 @@ FrameSpec read_frame(const toml::table& t, size_t index, const Context& ctx, con
   f.orientation_deg = r.vec3("orientation_deg", Vec3::Zero());
   f.velocity = r.vec3("velocity", Vec3::Zero());
   f.omega = r.vec3("omega", Vec3::Zero());
+  f.slow_start_steps = static_cast<int>(r.integer("slow_start_steps", 0, 0, 1000000));
   r.finish();
   auto known = [&](const std::string& n) {
     return std::any_of(above.begin(), above.end(), [&](const FrameSpec& g) { return g.name == n; });

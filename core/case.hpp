@@ -47,6 +47,7 @@ struct FrameSpec {
   Vec3 orientation_deg = Vec3::Zero();  ///< 3-1-2 Euler angles [about z, x', y''], frame → parent
   Vec3 velocity = Vec3::Zero();         ///< of the origin, parent axes
   Vec3 omega = Vec3::Zero();            ///< rad/s, in the frame's own axes
+  int slow_start_steps = 0;             ///< the spin's slow start, thesis eq. 5.1 (0 or 1: none)
   bool moving() const { return !velocity.isZero(0) || !omega.isZero(0); }
 };
 
@@ -79,6 +80,10 @@ struct SurfaceSpec {
   FuselageParams fuselage;
   Mesh imported;          ///< generator = "mesh": the mesh read from `mesh_file` (scaled, translated, merged)
   std::string mesh_file;  ///< as resolved (relative to the case file's folder)
+  /// generator = "mesh" with closed = false: the structured lifting surface of `imported`
+  /// (core/lifting_mesh.hpp), its mesh in grid order; `trailing_edge` is how it was found.
+  std::shared_ptr<const Surface> lifting_mesh;
+  std::string trailing_edge;
   bool closed = false;    ///< a closed body (implied by the closed generators)
   bool is_rotor() const { return generator == Generator::Rotor; }
 };

@@ -25,6 +25,7 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance) {
   if (!in) throw MeshFileError(file.string() + ": cannot open mesh file");
   std::vector<Vec3> verts;
   std::vector<Eigen::Vector4i> faces;
+  std::vector<std::array<int, 2>> lines;
   std::string line;
   int lineno = 0;
   auto fail = [&](const std::string& what) { throw MeshFileError(file.string() + ":" + std::to_string(lineno) + ": " + what); };
@@ -37,7 +38,7 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance) {
       Vec3 v;
       if (!(ss >> v.x() >> v.y() >> v.z()) || !v.allFinite()) fail("expected 'v x y z' with three finite numbers");
       verts.push_back(v);
-    } else if (tag == "f") {
+    } else if (tag == "f" || tag == "l") {
       std::vector<int> idx;
       for (std::string tok; ss >> tok;) {
         const std::string head = tok.substr(0, tok.find('/'));
@@ -54,6 +55,11 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance) {
           fail("face refers to vertex " + head + " but only " + std::to_string(verts.size()) + " are defined so far");
         idx.push_back(static_cast<int>(k - 1));
       }
+      if (tag == "l") {
+        if (idx.size() < 2) fail("a line needs at least 2 vertices");
+        for (size_t k = 0; k + 1 < idx.size(); ++k) lines.push_back({idx[k], idx[k + 1]});
+        continue;
+      }
       if (idx.size() < 3) fail("a face needs at least 3 vertices");
       if (idx.size() == 3) faces.emplace_back(idx[0], idx[1], idx[2], idx[2]);
       else if (idx.size() == 4) faces.emplace_back(idx[0], idx[1], idx[2], idx[3]);
@@ -62,10 +68,11 @@ ObjImport read_obj(const std::filesystem::path& file, double merge_tolerance) {
     }
   }
   if (faces.empty()) throw MeshFileError(file.string() + ": no faces ('f' lines) in the mesh file");
-  return merged_mesh(verts, faces, merge_tolerance);
+  return merged_mesh(verts, faces, merge_tolerance, lines);
 }
 
-ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::Vector4i>& faces, double merge_tolerance) {
+ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::Vector4i>& faces, double merge_tolerance,
+                      const std::vector<std::array<int, 2>>& lines) {
   ObjImport out;
   out.file_vertices = static_cast<int>(verts.size());
   Points p(3, static_cast<Eigen::Index>(verts.size()));
@@ -106,6 +113,10 @@ ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::V
   for (size_t i = 0; i < order.size(); ++i) out.mesh.nodes.col(static_cast<Eigen::Index>(i)) = merged[static_cast<size_t>(order[i])];
   out.mesh.panels.resize(4, static_cast<Eigen::Index>(kept.size()));
   for (size_t i = 0; i < kept.size(); ++i) out.mesh.panels.col(static_cast<Eigen::Index>(i)) = kept[i];
+  for (const auto& l : lines) {
+    const int a = renum[static_cast<size_t>(map[static_cast<size_t>(l[0])])], b = renum[static_cast<size_t>(map[static_cast<size_t>(l[1])])];
+    if (a >= 0 && b >= 0 && a != b) out.lines.push_back({a, b});
+  }
   return out;
 }
 
@@ -119,6 +130,7 @@ ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tole
     throw MeshFileError(file.string() + ": " + (importer.GetErrorString()[0] ? importer.GetErrorString() : "cannot read the mesh"));
   std::vector<Vec3> verts;
   std::vector<Eigen::Vector4i> faces;
+  std::vector<std::array<int, 2>> lines;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh& mesh = *scene->mMeshes[m];
     const int base = static_cast<int>(verts.size());
@@ -132,9 +144,10 @@ ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tole
     }
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];
-      if (face.mNumIndices < 3) continue;  // points and lines are no panels
       const unsigned* k = face.mIndices;
       auto at = [&](unsigned i) { return base + static_cast<int>(k[i]); };
+      if (face.mNumIndices == 2) lines.push_back({at(0), at(1)});
+      if (face.mNumIndices < 3) continue;  // points and lines are no panels
       if (face.mNumIndices == 3) faces.emplace_back(at(0), at(1), at(2), at(2));
       else if (face.mNumIndices == 4) faces.emplace_back(at(0), at(1), at(2), at(3));
       else
@@ -142,7 +155,7 @@ ObjImport read_mesh_library(const std::filesystem::path& file, double merge_tole
     }
   }
   if (faces.empty()) throw MeshFileError(file.string() + ": no faces in the mesh file");
-  return merged_mesh(verts, faces, merge_tolerance);
+  return merged_mesh(verts, faces, merge_tolerance, lines);
 }
 
 ObjImport read_msh(const std::filesystem::path& file, double merge_tolerance) {
@@ -152,6 +165,7 @@ ObjImport read_msh(const std::filesystem::path& file, double merge_tolerance) {
   const std::lock_guard<std::mutex> hold(gmsh_lock);
   std::vector<Vec3> verts;
   std::vector<Eigen::Vector4i> faces;
+  std::vector<std::array<int, 2>> lines;
   std::string error;
   gmsh::initialize(0, nullptr, false);
   try {
@@ -182,6 +196,10 @@ ObjImport read_msh(const std::filesystem::path& file, double merge_tolerance) {
         faces.emplace_back(k[0], k[1], k[2], corners == 4 ? k[3] : k[2]);
       }
     }
+    gmsh::model::mesh::getElements(types, elements, nodes, 1, -1);
+    for (size_t t = 0; t < types.size(); ++t)
+      if (types[t] == 1)  // 2-node lines
+        for (size_t e = 0; e + 2 <= nodes[t].size(); e += 2) lines.push_back({index.at(nodes[t][e]), index.at(nodes[t][e + 1])});
   } catch (const std::exception& e) {
     error = e.what();
   } catch (...) {
@@ -190,7 +208,7 @@ ObjImport read_msh(const std::filesystem::path& file, double merge_tolerance) {
   gmsh::finalize();
   if (!error.empty()) throw MeshFileError(file.string() + ": " + error);
   if (faces.empty()) throw MeshFileError(file.string() + ": no surface elements (triangles or quadrangles) in the mesh file");
-  return merged_mesh(verts, faces, merge_tolerance);
+  return merged_mesh(verts, faces, merge_tolerance, lines);
 }
 
 ObjImport read_mesh(const std::filesystem::path& file, double merge_tolerance) {

@@ -2,6 +2,7 @@
 // Surface-mesh import: Wavefront OBJ by FastWake's own reader (messages with line numbers), every
 // other format (STL, PLY, glTF, 3MF, …) through the Open Asset Import Library (Debian's
 // libassimp-dev). Only the case layer calls this (the one layer that reads files).
+#include <array>
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
@@ -20,9 +21,13 @@ struct ObjImport {
   int file_vertices = 0;   ///< `v` lines read
   int merged_nodes = 0;    ///< vertices merged into another (coincident within the tolerance)
   int dropped_faces = 0;   ///< faces that collapsed to fewer than 3 distinct nodes after merging
+  /// The file's line elements (OBJ `l`, Gmsh 2-node lines, Assimp line primitives) as node pairs
+  /// of the merged mesh: what marks a lifting mesh's trailing edge. Lines off the faces' nodes
+  /// and lines that collapse are dropped.
+  std::vector<std::array<int, 2>> lines;
 };
 
-/// Reads `v x y z` and `f a b c [d …]` lines (indices 1-based, negative from the end, `a/t/n` forms
+/// Reads `v x y z`, `f a b c [d …]` and `l a b [c …]` (polyline) lines (indices 1-based, negative from the end, `a/t/n` forms
 /// accepted; faces with more than four corners are split into a triangle fan; other lines
 /// ignored). Vertices closer than `merge_tolerance` are merged (k-d tree, core/point_search) and
 /// faces rebuilt on the merged nodes; unused vertices are dropped. Face order gives the normals
@@ -47,6 +52,7 @@ ObjImport read_mesh(const std::filesystem::path& file, double merge_tolerance);
 
 /// The mesh of these vertices and faces (4 indices; a triangle repeats its last) with vertices
 /// closer than merge_tolerance merged, collapsed faces dropped and unused vertices removed.
-ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::Vector4i>& faces, double merge_tolerance);
+ObjImport merged_mesh(const std::vector<Vec3>& verts, const std::vector<Eigen::Vector4i>& faces, double merge_tolerance,
+                      const std::vector<std::array<int, 2>>& lines = {});
 
 }  // namespace fastwake

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/guavlam.hpp"
 #include "solvers/run.hpp"
 #include "solvers/study.hpp"
 #include "solvers/trim.hpp"
@@ -110,6 +111,14 @@ int fastwake_main(int argc, char** argv) {
   plot->add_option("--lines", plot_lines, "study: one line per value of this axis");
   plot->add_option("--per", plot_per, "study: divide by the numeric label of this axis");
 
+  std::string guavlam_control;
+  bool import_run = false;
+  CLI::App* import = app.add_subcommand("import-guavlam", "write a GUAVLAM case (CaseControl, .geom, .wake) as a FastWake case");
+  import->add_option("CaseControl", guavlam_control, "the GUAVLAM CaseControl file")->required();
+  import->add_option("--out", out_dir, "folder for case.toml and the meshes (default: guavlam-<output name>/)");
+  import->add_flag("--run", import_run, "run the imported case too (into results/<its name>/)");
+  import->add_flag("--quiet,-q", quiet, "print only errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -137,6 +146,26 @@ int fastwake_main(int argc, char** argv) {
   }
 
   try {
+    if (import->parsed()) {
+      std::filesystem::path dir = out_dir;
+      if (dir.empty()) {
+        const GuavlamCase g = read_guavlam(guavlam_control);
+        dir = "guavlam-" + (g.name.empty() ? std::string("case") : g.name);
+      }
+      std::vector<std::string> notes;
+      const std::filesystem::path written = import_guavlam(guavlam_control, dir, &notes);
+      for (const std::string& n : notes) std::cerr << "fastwake: note: " << n << "\n";
+      if (!quiet) std::printf("imported %s -> %s (run it with: fastwake run %s)\n", guavlam_control.c_str(), written.string().c_str(), written.string().c_str());
+      if (!import_run) return 0;
+      const CaseSpec spec = read_case(written);
+      RunOptions opt;
+      opt.out_dir = std::filesystem::path("results") / spec.name;
+      opt.threads = threads;
+      opt.quiet = quiet;
+      const RunReport r = run_case(spec, opt);
+      if (!quiet) print_result(spec, r, opt.out_dir);
+      return 0;
+    }
     if (study->parsed()) {
       const StudySpec s = read_study(study_file, sets);
       StudyOptions o;

@@ -51,6 +51,7 @@ FrameMotion frame_motion(const FrameSpec& f) {
   m.orientation = euler312(f.orientation_deg.x() * kDeg, f.orientation_deg.y() * kDeg, f.orientation_deg.z() * kDeg);
   m.velocity = f.velocity;
   m.omega_body = f.omega;
+  m.slow_start_steps = f.slow_start_steps;
   return m;
 }
 
@@ -207,7 +208,9 @@ Configuration build_configuration(const CaseSpec& c) {
     if (std::find(cfg.groups.begin(), cfg.groups.end(), s.group) == cfg.groups.end()) cfg.groups.push_back(s.group);
     std::vector<FrameMotion> chain = surface_chain(c, s);
     if (!s.is_rotor()) {
-      cfg.surfaces.push_back(s.closed ? closed_surface(s) : make_flat_plate(s.plate, s.name, s.group));
+      cfg.surfaces.push_back(s.closed         ? closed_surface(s)
+                             : s.lifting_mesh ? *s.lifting_mesh
+                                              : make_flat_plate(s.plate, s.name, s.group));
       cfg.surfaces.back().polar = s.section.polar;
       cfg.surfaces.back().viscous_correction = s.section.viscous_correction;
       cfg.surfaces.back().kinematic_viscosity = c.kinematic_viscosity.value_or(0.0);

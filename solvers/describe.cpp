@@ -107,6 +107,13 @@ void describe_surface(std::ostream& os, const SurfaceSpec& s) {
       return;
     }
     case Generator::Mesh:
+      if (s.lifting_mesh) {
+        const StructuredGrid& g = *s.lifting_mesh->grid;
+        os << "  surface " << head << "mesh " << s.mesh_file << ", " << g.chordwise << " x " << g.spanwise
+           << " panels (chordwise x spanwise), mean chord " << s.lifting_mesh->chord << ", trailing edge from "
+           << (s.trailing_edge == "lines" ? std::string("the file's lines") : "the side furthest along " + s.trailing_edge) << "\n";
+        return;
+      }
       os << "  closed surface " << head << "mesh " << s.mesh_file << ", " << s.imported.num_nodes() << " nodes, "
          << s.imported.num_panels() << " panels, no wake\n";
       return;
@@ -178,6 +185,7 @@ void describe_frames(std::ostream& os, const CaseSpec& c) {
          << ", angles " << f.orientation_deg.transpose() << " deg";
       if (!f.velocity.isZero(0)) os << ", velocity " << f.velocity.transpose();
       if (!f.omega.isZero(0)) os << ", omega " << f.omega.transpose() << " rad/s";
+      if (f.slow_start_steps > 1) os << " (slow start over " << f.slow_start_steps << " steps)";
       const std::string names = attached(f.name);
       if (!names.empty()) os << "; surfaces " << names;
       os << "\n";
