@@ -723,11 +723,7 @@ void read_mesh_file(Reader& r, const toml::table& t, const Context& ctx, Surface
   s.trailing_edge = te;
   TrailingEdgeMark mark;
   if (te == "lines") {
-    mark.edges = in.lines;
-    if (mark.edges.empty())
-      r.fail(t.get("file"), "file",
-             s.mesh_file + ": no line elements mark the trailing edge of this lifting mesh (OBJ 'l' records, Gmsh 2-node "
-                           "lines); add them, or give trailing_edge = \"+x\" (or another axis direction) for the side furthest that way");
+    mark.edges = in.lines;  // none: make_lifting_mesh says so, once the patch itself is known to be right
   } else {
     mark.direction = Vec3::Zero();
     mark.direction(te[1] - 'x') = te[0] == '+' ? 1.0 : -1.0;

@@ -74,11 +74,12 @@ class Tokens {
   }
   bool logical(const std::string& what) {
     const int l = line();
-    std::string w = next(what);
+    const std::string& given = next(what);
+    std::string w = given;
     std::transform(w.begin(), w.end(), w.begin(), [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
     if (w == "T" || w == ".TRUE." || w == "TRUE" || w == ".T.") return true;
     if (w == "F" || w == ".FALSE." || w == "FALSE" || w == ".F.") return false;
-    fail(l, "expected " + what + " (T or F), found '" + w + "'");
+    fail(l, "expected " + what + " (T or F), found '" + given + "'");
   }
   std::string word(const std::string& what) { return unquoted(next(what)); }
 
@@ -182,7 +183,7 @@ GuavlamWake read_wake(const std::filesystem::path& file, const GuavlamBody& body
   return w;
 }
 
-GuavlamBody read_geom(const std::filesystem::path& file, const std::filesystem::path& control) {
+GuavlamBody read_geom(const std::filesystem::path& file, const std::filesystem::path& control, int groups) {
   Tokens t(file);
   GuavlamBody b;
   b.file = file;
@@ -223,7 +224,11 @@ GuavlamBody read_geom(const std::filesystem::path& file, const std::filesystem::
     else if (block == "CORE") {
       b.core = t.real(block);
       if (*b.core < 0) t.fail(l, "CORE is negative");
-    } else if (block == "GROUP") b.group = static_cast<int>(t.integer(block, 0, 100000));
+    } else if (block == "GROUP") {
+      b.group = static_cast<int>(t.integer(block, 0, 100000));
+      if (b.group > groups)
+        t.fail(l, "GROUP " + std::to_string(b.group) + " but the CaseControl announces " + std::to_string(groups) + " groups");
+    }
     else if (block == "SLOW") b.slow = static_cast<int>(t.integer("SLOW (slow-start steps)", 0, 1000000));
     else if (block == "WAKE") wake_name = t.word("the .wake file's name"), wake_line = l;
     else if (block == "ZONES") {
@@ -338,9 +343,7 @@ GuavlamCase read_guavlam(const std::filesystem::path& case_control) {
     const std::string geom = t.word("the .geom file of body " + std::to_string(i + 1) + " of " + std::to_string(nbodies));
     const std::filesystem::path path = beside(case_control, geom);
     if (!std::filesystem::exists(path)) t.fail(l, "the .geom file '" + geom + "' does not exist (looked for " + path.string() + ")");
-    g.bodies.push_back(read_geom(path, case_control));
-    if (g.bodies.back().group > g.groups)
-      t.fail(l, geom + ": GROUP " + std::to_string(g.bodies.back().group) + " but the case has " + std::to_string(g.groups) + " groups");
+    g.bodies.push_back(read_geom(path, case_control, g.groups));
   }
   if (!t.done()) t.fail(t.line(), "more lines than the " + std::to_string(nbodies) + " .geom files line 1 announces");
   int start = -1;

@@ -32,10 +32,14 @@ Surface make_lifting_mesh(const Mesh& mesh, const TrailingEdgeMark& mark, std::s
   const int P = mesh.num_panels(), N = mesh.num_nodes();
   if (P == 0) fail("the mesh has no panels");
   std::map<EdgeKey, std::vector<int>> faces_of;
-  for (int p = 0; p < P; ++p) {
+  for (int p = 0; p < P; ++p)
+    for (int k = 0; k < 4; ++k)
+      if (mesh.panels(k, p) != mesh.panels((k + 1) % 4, p)) faces_of[key(mesh.panels(k, p), mesh.panels((k + 1) % 4, p))].push_back(p);
+  if (std::none_of(faces_of.begin(), faces_of.end(), [](const auto& e) { return e.second.size() == 1; }))
+    throw std::invalid_argument("the mesh is closed (no edge belongs to one panel only): closed = false needs an open patch; "
+                                "leave out closed for a closed body");
+  for (int p = 0; p < P; ++p)
     if (panel_corners(mesh.panels, p) != 4) fail("panel " + std::to_string(p + 1) + " is a triangle");
-    for (int k = 0; k < 4; ++k) faces_of[key(mesh.panels(k, p), mesh.panels((k + 1) % 4, p))].push_back(p);
-  }
   // The boundary: edges of one panel, each boundary node on exactly two of them.
   std::vector<std::vector<int>> boundary(static_cast<size_t>(N));
   for (const auto& [e, f] : faces_of) {
@@ -103,7 +107,9 @@ Surface make_lifting_mesh(const Mesh& mesh, const TrailingEdgeMark& mark, std::s
                                   std::to_string(sides[0].size() - 1) + " and " + std::to_string(sides[1].size() - 1) +
                                   " edges)");
   } else {
-    if (mark.direction.isZero(0)) throw std::invalid_argument("no trailing edge is marked: the mesh has no line elements");
+    if (mark.direction.isZero(0))
+      throw std::invalid_argument("no line elements mark the trailing edge of this lifting mesh (OBJ 'l' records, Gmsh 2-node "
+                                  "lines); add them, or give trailing_edge = \"+x\" (or another axis) for the side furthest that way");
     std::array<double, 4> reach{};
     for (size_t s = 0; s < 4; ++s) {
       for (int n : sides[s]) reach[s] += mark.direction.dot(mesh.nodes.col(n));

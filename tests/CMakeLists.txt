@@ -37,6 +37,7 @@ fastwake_add_test(forces_test)
 fastwake_add_test(sections_test)
 fastwake_add_test(images_test)
 fastwake_add_test(restart_test)
+fastwake_add_test(import_test)
 
 # Every VTK file read back by the VTK library (Debian's python3-vtk9), binary and ASCII.
 add_test(NAME vtk.readback

@@ -239,7 +239,7 @@ TEST_F(ClosedCli, ObjImportMergesNodesAndChecksTheMesh) {
   EXPECT_HAS(missing.err, "nope.obj: cannot open mesh file");
   const Result open = fastwake("check '" + obj.string() + "' --set surface.0.closed=false");
   EXPECT_EQ(open.code, 2);
-  EXPECT_HAS(open.err, "imported meshes are closed bodies in this version");
+  EXPECT_HAS(open.err, "the mesh is closed (no edge belongs to one panel only): closed = false needs an open patch");
 }
 
 /// The cube sphere's mesh as a Gmsh MSH 2.2 ASCII file (4-node quadrangles, element type 3).
