@@ -392,8 +392,22 @@ FastWakeImport to_fastwake(const GuavlamCase& g) {
     if (b.group > 0) toml << "group = \"group" << b.group << "\"\n";
     toml << "frame = " << quoted(name) << "\ngenerator = \"mesh\"\nfile = " << quoted(name + ".obj") << "\n"
          << "closed = " << (b.bluff ? "true" : "false") << "\n\n";
+    // A closed body's faces must walk counter-clockwise seen from outside (FastWake's convention,
+    // docs/cli.md "Panels and rings"): a LOCMAT whose enclosed volume comes out negative is reversed.
+    bool reverse = false;
+    if (b.bluff) {
+      double volume = 0;
+      for (int p = 0; p < b.np; ++p)
+        for (int k = 1; k + 1 < 4; ++k)
+          volume += b.nodes.col(b.panels(0, p)).dot(b.nodes.col(b.panels(k, p)).cross(b.nodes.col(b.panels(k + 1, p)))) / 6.0;
+      reverse = volume < 0;
+      if (reverse)
+        out.notes.push_back(b.file.filename().string() + ": LOCMAT walks the panels clockwise seen from outside (normals into " +
+                            "the body); " + name + ".obj has them reversed");
+    }
     std::ostringstream obj;
-    obj << "# GUAVLAM body " << b.file.filename().string() << " in its body axes (NODESLOC, LOCMAT)";
+    obj << "# GUAVLAM body " << b.file.filename().string() << " in its body axes (NODESLOC, LOCMAT" << (reverse ? ", reversed" : "")
+        << ")";
     obj << (b.wake ? "; the l record is its trailing edge (NBMAT -1)\n" : "\n");
     for (int n = 0; n < b.nn; ++n) obj << "v " << num(b.nodes(0, n)) << " " << num(b.nodes(1, n)) << " " << num(b.nodes(2, n)) << "\n";
     for (int p = 0; p < b.np; ++p) {
@@ -401,6 +415,7 @@ FastWakeImport to_fastwake(const GuavlamCase& g) {
       std::vector<int> c;
       for (int k = 0; k < 4; ++k)
         if (std::find(c.begin(), c.end(), b.panels(k, p)) == c.end()) c.push_back(b.panels(k, p));
+      if (reverse) std::reverse(c.begin(), c.end());
       for (int n : c) obj << " " << n + 1;
       obj << "\n";
     }

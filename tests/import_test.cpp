@@ -227,6 +227,31 @@ TEST(Guavlam, PlateAndRotorGiveTheNativeLoads) {
   }
 }
 
+// The thesis' sphere (test case 1) as GUAVLAM may write it, its LOCMAT walking the panels inward and
+// its poles quadrilaterals with a repeated node: imported with the faces reversed (and a note), it is
+// the sphere generator's lat-long mesh and gives its velocities.
+TEST(Guavlam, InwardSphereIsReversedAndGivesTheGeneratorsFlow) {
+  fastwake_test::ScratchCase s("guavlam_sphere");
+  const fs::path sphere = fs::path(FASTWAKE_SOURCE_DIR) / "cases" / "guavlam" / "sphere";
+  std::vector<std::string> notes;
+  const fs::path written = fastwake::import_guavlam(sphere / "CaseControl", s.dir / "import", &notes);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_HAS(notes[0], "sphere.obj has them reversed");
+  const std::string probes = "output.probes=[[1.5, 0, 0], [0, 0, 1.5], [0.3, 0.2, 1.4], [-2, 0.5, 0]]";
+  s.run(written, "imported", {probes});
+  s.run(sphere / "native.toml", "native");
+  const std::vector<std::string> a = lines(slurp(s.dir / "imported" / "probes.csv")), b = lines(slurp(s.dir / "native" / "probes.csv"));
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 5u);
+  for (size_t r = 1; r < a.size(); ++r) {
+    const std::vector<std::string> x = split(a[r]), y = split(b[r]);
+    ASSERT_EQ(x.size(), 6u);
+    for (size_t c = 3; c < 6; ++c) EXPECT_NEAR(std::stod(x[c]), std::stod(y[c]), 1e-12) << a[r];
+  }
+  // Upstream of the sphere the flow is slowed (potential flow: 1 - 1/1.5^3 = 0.70 at x = 1.5).
+  EXPECT_NEAR(std::stod(split(a[1])[3]), 0.70, 0.05);
+}
+
 // Every malformed GUAVLAM file is refused naming the file and line, and the import leaves nothing.
 TEST(Guavlam, MalformedFilesAreRefusedWithFileAndLineAndNothingWritten) {
   fastwake_test::ScratchCase s("guavlam_bad");

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""Writes the GUAVLAM input files of two cases from the thesis' description of the format
-(appendix C; docs/guavlam.md): a flat plate started impulsively in a free stream, and a
-two-bladed rotor of R = 1 turning at Omega = 1 with a slow start. Each folder also holds the
+"""Writes the GUAVLAM input files of three cases from the thesis' description of the format
+(appendix C; docs/guavlam.md): a flat plate started impulsively in a free stream, a
+two-bladed rotor of R = 1 turning at Omega = 1 with a slow start, and a closed sphere in a
+free stream (the thesis' test case 1, its LOCMAT walking the panels inward and its poles
+degenerate quadrilaterals). Each folder also holds the
 FastWake case of the same geometry built by FastWake's own generators (native.toml):
 `fastwake import-guavlam plate/CaseControl` must give the loads of `fastwake run plate/native.toml`
 (tests/import_test.cpp checks both cases step by step).
@@ -122,6 +124,51 @@ def rotor():
     write_control(folder, "rotor", 35, math.pi / 18, 0.005, (0.0, 0.0, 0.0), ["blade1.geom", "blade2.geom"], 1)
 
 
+def sphere():
+    """The lat-long sphere of FastWake's generator (8 bands, 16 panels around, R = 1), its panels
+    written clockwise seen from outside and the pole triangles as quadrilaterals with a repeated node."""
+    folder = os.path.join(HERE, "sphere")
+    os.makedirs(folder, exist_ok=True)
+    nt, nph = 8, 16
+    ring = lambda i, j: 1 + (i - 1) * nph + (j % nph)  # 0-based: node 0 the +z pole
+    south = 1 + (nt - 1) * nph
+    nodes = [(0.0, 0.0, 1.0)] + [None] * ((nt - 1) * nph) + [(0.0, 0.0, -1.0)]
+    for i in range(1, nt):
+        th = math.pi * i / nt
+        for j in range(nph):
+            ph = 2.0 * math.pi * j / nph
+            nodes[ring(i, j)] = (math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph), math.cos(th))
+    panels = [(0, ring(1, j), ring(1, j + 1), ring(1, j + 1)) for j in range(nph)]
+    panels += [(ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1)) for i in range(1, nt - 1) for j in range(nph)]
+    panels += [(ring(nt - 1, j + 1), ring(nt - 1, j), south, south) for j in range(nph)]
+    panels = [tuple(reversed(q)) for q in panels]  # inward: GUAVLAM's order is not FastWake's
+    edges = {}
+    for p, q in enumerate(panels):
+        for k in range(4):
+            a, b = q[k], q[(k + 1) % 4]
+            if a != b:
+                edges.setdefault((min(a, b), max(a, b)), []).append(p)
+    out = ["! GUAVLAM sphere, written by cases/guavlam/write_cases.py", str(len(panels)), str(len(nodes)), str(4 * len(panels))]
+    out += ["COORDSYS"] + [fortran(v) for v in (1, 0, 0, 0, 1, 0, 0, 0, 1)]
+    for key in ("ORIGIN", "VEL", "WVEL", "EANGLES"):
+        out += [key] + [fortran(0.0)] * 3
+    out += ["NODESLOC"] + [fortran(x) for n in nodes for x in n]
+    out += ["LOCMAT"] + ["%d %d %d %d" % tuple(n + 1 for n in q) for q in panels]
+    out.append("NBMAT")
+    for p, q in enumerate(panels):
+        nb = []
+        for k in range(4):
+            a, b = q[k], q[(k + 1) % 4]
+            others = [o for o in edges.get((min(a, b), max(a, b)), []) if o != p] if a != b else []
+            nb.append(others[0] + 1 if others else -2)
+        out.append("%d %d %d %d" % tuple(nb))
+    out += ["BLUFF", "T", "GROUP", "1", "ZONES", "1", "sphere"]
+    with open(os.path.join(folder, "sphere.geom"), "w") as f:
+        f.write("\n".join(out) + "\n")
+    write_control(folder, "sphere", 1, 0.1, 0.0, (1.0, 0.0, 0.0), ["sphere.geom"], 1)
+
+
 if __name__ == "__main__":
     plate()
     rotor()
+    sphere()
