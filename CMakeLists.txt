@@ -13,6 +13,12 @@ option(FASTWAKE_NATIVE "Compile the project's own targets with -march=native (ne
 option(FASTWAKE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FASTWAKE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FASTWAKE_BUILD_PYTHON "Build the Python module (pybind11, python3-dev, python3-numpy)" ON)
+option(FASTWAKE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make sanitize)" OFF)
+if(FASTWAKE_SANITIZE)
+  # Every target, the tests' own code and mains included; any report stops the program (no recovery).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -9,7 +9,7 @@ DEB_PACKAGES := cmake make g++ libeigen3-dev libtomlplusplus-dev libcli11-dev \
                 libnanoflann-dev libsuitesparse-dev libhdf5-dev libassimp-dev libgmsh-dev pybind11-dev python3-dev python3-numpy \
                 python3-h5py python3-matplotlib python3-vtk9
 
-.PHONY: all deps configure build run test bench clean
+.PHONY: all deps configure build run test sanitize bench clean
 
 all: build
 
@@ -39,6 +39,17 @@ run: build
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (CMake preset `sanitize`,
+# build/sanitize/); any report fails its test. Leak reports from the third-party libraries only are
+# suppressed (tests/sanitizers/lsan.supp says which and why).
+SAN_DIR := build/sanitize
+sanitize: deps
+	cmake --preset sanitize
+	cmake --build $(SAN_DIR) -j $(JOBS)
+	cd $(SAN_DIR) && ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
 bench: build
 	$(BUILD_DIR)/bench/fma_peak

@@ -957,6 +957,28 @@ CaseSpec read_case(const std::filesystem::path& file, const std::vector<std::str
     if (t->get("average_steps")) c.average_steps = static_cast<int>(r.integer("average_steps", 1, 1, 100000000));
     else r.find("average_steps");
     c.average_revolutions = r.optional_number("average_revolutions", positive, "a positive number of revolutions");
+    if (const toml::node* m = r.find("max_memory")) {
+      // Bytes as a number, or a string with a unit: "16 GiB", "500 MB".
+      double bytes = std::nan("");
+      if (auto f = m->as_floating_point()) bytes = f->get();
+      else if (auto i = m->as_integer()) bytes = static_cast<double>(i->get());
+      else if (auto text = m->as_string()) {
+        std::istringstream in(text->get());
+        double v = 0;
+        std::string unit, rest;
+        if (in >> v) {
+          in >> unit >> rest;
+          static const std::map<std::string, double> units{{"", 1},        {"B", 1},         {"kB", 1e3},      {"MB", 1e6},
+                                                           {"GB", 1e9},     {"TB", 1e12},     {"KiB", 1024.0},  {"MiB", 1048576.0},
+                                                           {"GiB", 1073741824.0}, {"TiB", 1099511627776.0}};
+          const auto u = units.find(unit);
+          if (u != units.end() && rest.empty()) bytes = v * u->second;
+        }
+      }
+      if (!(bytes > 0) || !std::isfinite(bytes))
+        r.fail(m, "max_memory", "expected a positive number of bytes or a size with its unit (\"16 GiB\", \"500 MB\"), got " + render(*m));
+      c.max_memory = bytes;
+    }
     if (c.type == SimulationType::Unsteady && !c.steps && !c.revolutions)
       r.fail(nullptr, "steps", "missing required key for an unsteady case: steps (or revolutions for rotor cases)");
     r.finish();

@@ -112,6 +112,7 @@ struct CaseSpec {
   std::optional<double> dt;              ///< simulation.dt (default for rotors: dpsi/Ω)
   std::optional<int> average_steps;      ///< simulation.average_steps
   std::optional<double> average_revolutions;  ///< simulation.average_revolutions
+  std::optional<double> max_memory;      ///< simulation.max_memory (bytes; default: what the machine has free)
 
   Vec3 freestream = Vec3(1, 0, 0);       ///< freestream.velocity (default [1,0,0]; [0,0,0] with rotors)
   bool freestream_given = false;

@@ -12,6 +12,7 @@ add_library(fastwake_solvers
   near_field.cpp
   outputs.cpp
   progress.cpp
+  resources.cpp
   run.cpp
   simulation.cpp
   steady.cpp

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/guavlam.hpp"
+#include "solvers/resources.hpp"
 #include "solvers/run.hpp"
 #include "solvers/study.hpp"
 #include "solvers/trim.hpp"
@@ -183,6 +184,7 @@ int fastwake_main(int argc, char** argv) {
     }
     const CaseSpec spec = read_case(case_file, sets);
     if (check->parsed()) {
+      check_case_limits(spec);
       std::cout << describe_case(spec) << "case is valid\n";
       return 0;
     }

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "solvers/configuration.hpp"
+#include "solvers/resources.hpp"
 
 namespace fastwake {
 
@@ -225,6 +226,11 @@ std::string describe_case(const CaseSpec& c) {
   for (const SurfaceSpec& s : c.surfaces) describe_surface(os, s);
   describe_frames(os, c);
   os << "  " << panels << " bound panels in all\n";
+  {
+    std::string source;
+    const double limit = memory_limit(c, source);
+    os << "  memory: " << estimate_resources(c).describe() << "; limit " << format_bytes(limit) << " (" << source << ")\n";
+  }
   if (c.linear == LinearSolverKind::Gmres) describe_gmres(os, c);
   if (c.probes.cols() > 0) os << "  " << c.probes.cols() << " velocity probes (probes.csv)\n";
   // What the run writes besides loads.csv, spanwise.csv and summary.json (docs/cli.md).

@@ -172,6 +172,14 @@ class VtkSeries final : public Output {
   }
   void fault(int step, double time, const Snapshot& st) override {
     if (st.empty()) return;
+    // A fault before the step's loads were computed (a singular matrix at step 0) leaves no state
+    // whose panels and loads match: there is nothing to show.
+    long rings = 0;
+    for (size_t k = 0; k < st.lattices.size(); ++k) {
+      rings += st.lattices[k]->num_rings();
+      if (st.G[k].size() != st.lattices[k]->num_rings()) return;
+    }
+    if (!st.panels || st.panels->dcp.size() != rings || st.panels->force.cols() != rings) return;
     try {
       write(step, time, st);
     } catch (const std::exception&) {

@@ -11,6 +11,7 @@
 #include "fmm/p2p.hpp"
 #include "solvers/checkpoint.hpp"
 #include "solvers/progress.hpp"
+#include "solvers/resources.hpp"
 #include "solvers/simulation.hpp"
 
 namespace fastwake {
@@ -78,6 +79,7 @@ void warn_if_inaccurate(const CaseSpec& c, int n, double error) {
 RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   const int threads = use_threads(opt.threads);
+  check_case_limits(c);  // before anything is built: memory, degenerate panels
   const Configuration cfg = build_configuration(c);
   const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
   const TimeSettings time = resolve_time(c);

@@ -38,6 +38,7 @@ fastwake_add_test(sections_test)
 fastwake_add_test(images_test)
 fastwake_add_test(restart_test)
 fastwake_add_test(import_test)
+fastwake_add_test(reliability_test)
 
 # Every VTK file read back by the VTK library (Debian's python3-vtk9), binary and ASCII.
 add_test(NAME vtk.readback
@@ -53,11 +54,14 @@ if(FASTWAKE_BUILD_PYTHON)
   set_tests_properties(python.module PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()
 
-# The installed library: examples/ built with find_package(FastWake) against `cmake --install`.
+# The installed library: examples/ built with find_package(FastWake) against `cmake --install`
+# (not under the sanitizers: the installed targets do not carry their link flags).
+if(NOT FASTWAKE_SANITIZE)
 add_test(NAME install.examples
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
                  -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install.examples PROPERTIES TIMEOUT 600)
+endif()
 
 # The folders' layer rule (core/ <- fmm/ <- solvers/), and proof that the check catches a breach.
 add_test(NAME layers.source_tree COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
