@@ -45,7 +45,8 @@ struct GuavlamCase {
   Vec3 freestream = Vec3::Zero();
   std::string name;
   std::vector<GuavlamBody> bodies;
-  int steps() const { return final_step - start_step + 1; }
+  /// FastWake's simulation.steps: GUAVLAM runs the states start … final inclusive, FastWake states 0 … steps.
+  int steps() const { return final_step - start_step; }
 };
 
 /// Reads and checks a GUAVLAM case: the CaseControl file, then its .geom files and their .wake

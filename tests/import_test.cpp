@@ -216,7 +216,8 @@ TEST(Guavlam, PlateAndRotorGiveTheNativeLoads) {
     int compared = 0;
     EXPECT_LT(relative_difference(native, imported, "group1.C", compared), 1e-12) << name;
     EXPECT_EQ(compared, 6) << name;
-    EXPECT_EQ(native.rows.size(), name == "plate" ? 21u : 37u);
+    // GUAVLAM's states 0 … final (19 and 35) are FastWake's steps = final.
+    EXPECT_EQ(imported.rows.size(), name == "plate" ? 20u : 36u);
     if (name == "rotor") {
       // GUAVLAM's rotor coefficient (thesis, R = 1, Omega = 1): CT = CfZ / (2 pi).
       const auto& last = imported.rows.back();
