@@ -169,7 +169,10 @@ std::pair<double, double> distance_range(const Surface& s, const std::vector<Fra
 /// half wing's root), its normal turned towards them.
 ImagePlane placed_image_plane(const CaseSpec::ImageSpec& image, const CaseSpec& c, const Configuration& cfg) {
   ImagePlane plane = image.plane;
-  const std::string at = c.file.string() + ":" + std::to_string(image.line) + ": key '" + image.key + "': ";
+  // (A table made by --set has no line of its own.)
+  std::string at = c.file.string();
+  if (image.line > 0) at.append(1, ':').append(std::to_string(image.line));
+  at += ": key '" + image.key + "': ";
   double lo = INFINITY, hi = -INFINITY, size = 0;
   std::string lowest, highest;
   for (size_t i = 0; i < cfg.surfaces.size(); ++i) {

@@ -118,6 +118,39 @@ Points UnsteadySolver::all_wake_nodes() const {
   return x;
 }
 
+std::string UnsteadySolver::wake_node_name(Eigen::Index i) const {
+  for (size_t s = 0; s < wakes_.size(); ++s) {
+    const WakeStrip& w = wakes_[s];
+    if (w.num_rings() == 0) continue;
+    if (i < w.nodes.cols()) {
+      const long width = std::max<long>(1, static_cast<long>(w.width));
+      return "node " + std::to_string(i + 1) + " (row " + std::to_string(i / width + 1) + ") of the wake of '" + surfaces_[s].name + "'";
+    }
+    i -= w.nodes.cols();
+  }
+  return "wake node " + std::to_string(i + 1);
+}
+
+void UnsteadySolver::check_wake_nodes(const Points& x, const char* what, bool bounded) const {
+  if (wake_bound_ <= 0) {
+    double size = 0;
+    for (const Surface& s : surfaces_)
+      if (s.mesh.num_nodes() > 0) size = std::max(size, (s.mesh.nodes.rowwise().maxCoeff() - s.mesh.nodes.rowwise().minCoeff()).norm());
+    wake_bound_ = 1e6 * std::max(size, 1e-300);
+  }
+  for (Eigen::Index i = 0; i < x.cols(); ++i) {
+    const double r = x.col(i).norm();
+    if (!std::isfinite(r))
+      throw NumericalFault(step_ + 1, std::string(what) + " of " + wake_node_name(i) + " became non-finite");
+    if (bounded && r > wake_bound_) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, " is %.3g from the origin, more than 10^6 times the configuration's size (%.3g): the wake ran away",
+                    r, wake_bound_ / 1e6);
+      throw NumericalFault(step_ + 1, wake_node_name(i) + buf);
+    }
+  }
+}
+
 void UnsteadySolver::scatter_wake_nodes(const Points& x) {
   // The strips own the wake nodes; the vortex system's copy is refreshed where it is used
   // (wake_velocity()), its topology staying valid until the next shedding.
@@ -142,7 +175,7 @@ void UnsteadySolver::wake_velocity(Points& u) {
   (wake_evaluator_ ? *wake_evaluator_ : *evaluator_).induced_velocity(segs_, x, u);
   if (verify_now_) verify(x, u);
   u.colwise() += freestream_;
-  if (!u.allFinite()) throw NumericalFault(step_ + 1, "wake node velocities became non-finite");
+  if (!u.allFinite()) check_wake_nodes(u, "the velocity", false);
 }
 
 void UnsteadySolver::velocity_at(const Points& x, Points& u) {
@@ -317,6 +350,7 @@ void UnsteadySolver::convect_wake(const Points& u) {
   for (const ImagePlane& plane : opt_.images.planes)
     for (Eigen::Index i = 0; i < x.cols(); ++i)
       if (plane.distance(x.col(i)) < 0) x.col(i) = plane.reflect(x.col(i));
+  check_wake_nodes(x, "the position", true);
   times_.seconds["convect"] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - field_s;
   if (opt_.convection == Convection::AdamsBashforth2) {
     Eigen::Index o = 0;

@@ -142,6 +142,11 @@ class UnsteadySolver {
   void initialize_wakes();
   void rebuild_system();
   Points all_wake_nodes() const;
+  /// "node 12 (row 3) of the wake of 'rotor.blade1'" for column i of all_wake_nodes().
+  std::string wake_node_name(Eigen::Index i) const;
+  /// Stops the run (NumericalFault) at the first wake node that is not finite or lies more than
+  /// 10^6 configuration sizes from the origin: a wake that has run away.
+  void check_wake_nodes(const Points& x, const char* what, bool bounded) const;
   void scatter_wake_nodes(const Points& x);
   void wake_velocity(Points& u);
   /// Moves the wake nodes one step by the case's scheme (solvers/convection.hpp); u: their velocity.
@@ -190,6 +195,7 @@ class UnsteadySolver {
   int verifications_ = 0;
   PhaseTimes times_;
   Segments segs_;
+  mutable double wake_bound_ = 0;  ///< check_wake_nodes(): 10^6 configuration sizes
   Segments bound_segs_;  ///< the bound lattices' segments (the loads' bound-induced velocity)
 };
 

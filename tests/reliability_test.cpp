@@ -122,3 +122,17 @@ TEST(Faults, CoincidentSurfacesStopAtStepZeroWithExitThree) {
   EXPECT_HAS(r.err, "coincident or overlapping surfaces");
   EXPECT_HAS(slurp(s.dir / "out" / "loads.csv"), "step,time,CFx");
 }
+
+// A wake that leaves the configuration by more than 10^6 of its size stops the run (exit code 3)
+// naming the node, its wake and the distance; here a plate of span 4 in a stream of 10^7 per time
+// unit, whose wake, shed at step 1, is carried 10^7 away by step 2.
+TEST(Faults, ARunawayWakeStopsWithTheNodeAndItsWake) {
+  fastwake_test::ScratchCase s("faults_runaway");
+  const fs::path c = s.write("fast.toml", "[simulation]\ntype = \"unsteady\"\ndt = 1\nsteps = 3\n[freestream]\nvelocity = [1e7, 0, 0]\n"
+                                          "[[surface]]\nname = \"wing\"\nspan = 4\nchord = 1\nalpha_deg = 5\n");
+  const Result r = command(s, "run " + quote(c) + " --out " + quote(s.dir / "out"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_HAS(r.err, "simulation stopped at step 2: node 1 (row 1) of the wake of 'wing'");
+  EXPECT_HAS(r.err, "of the wake of 'wing' is 1e+07 from the origin, more than 10^6 times the configuration's size");
+  EXPECT_HAS(slurp(s.dir / "out" / "loads.csv"), "\n1,1,");
+}
