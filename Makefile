@@ -9,7 +9,7 @@ DEB_PACKAGES := cmake make g++ libeigen3-dev libtomlplusplus-dev libcli11-dev \
                 libnanoflann-dev libsuitesparse-dev libhdf5-dev libassimp-dev libgmsh-dev pybind11-dev python3-dev python3-numpy \
                 python3-h5py python3-matplotlib python3-vtk9
 
-.PHONY: all deps configure build run test sanitize bench clean
+.PHONY: all deps configure build run test sanitize fuzz bench clean
 
 all: build
 
@@ -50,6 +50,25 @@ sanitize: deps
 	cd $(SAN_DIR) && ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+
+# libFuzzer on every reader (CMake preset `fuzz`, clang, build/fuzz/): each target for FUZZ_TIME
+# seconds from the seeds in tests/fuzz/corpus/<target>/ (new inputs go to build/fuzz/corpus/); a
+# crash or sanitizer report stops with the input saved as build/fuzz/crash-<target>-*.
+FUZZ_DIR  := build/fuzz
+FUZZ_TIME ?= 60
+fuzz: DEB_PACKAGES += clang libomp-dev libclang-rt-dev
+fuzz: deps
+	cmake --preset fuzz
+	cmake --build $(FUZZ_DIR) -j $(JOBS)
+	@for t in case mesh polar guavlam; do \
+	  mkdir -p $(FUZZ_DIR)/corpus/$$t; \
+	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	    $(FUZZ_DIR)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_TIME) -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_DIR)/crash-$$t- $(FUZZ_DIR)/corpus/$$t tests/fuzz/corpus/$$t > $(FUZZ_DIR)/fuzz_$$t.log 2>&1; \
+	  rc=$$?; runs=$$(sed -n 's/^stat::number_of_executed_units: *//p' $(FUZZ_DIR)/fuzz_$$t.log); \
+	  echo "fuzz_$$t: $$runs executions in $(FUZZ_TIME) s, exit $$rc"; \
+	  if [ $$rc -ne 0 ]; then tail -40 $(FUZZ_DIR)/fuzz_$$t.log; exit 1; fi; \
+	done
 
 bench: build
 	$(BUILD_DIR)/bench/fma_peak

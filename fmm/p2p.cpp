@@ -64,11 +64,11 @@ FASTWAKE_INLINE V fmsub(V a, V b, V c) { return a * b - c; }
 FASTWAKE_INLINE V vmax(V a, V b) { return a > b ? a : b; }
 FASTWAKE_INLINE V vsqrt(V a) { return std::sqrt(a); }
 FASTWAKE_INLINE V vdiv(V a, V b) { return a / b; }
-FASTWAKE_INLINE V rsqrt(V a) { return 1.0 / std::sqrt(a); }
+[[maybe_unused]] FASTWAKE_INLINE V rsqrt(V a) { return 1.0 / std::sqrt(a); }
 FASTWAKE_INLINE Mask keep_mask(V c2, V thr) { return !(c2 <= thr); }
 FASTWAKE_INLINE Mask and_not_less(Mask k, V c2, V core) { return k & !(c2 < core); }
 FASTWAKE_INLINE V keep(Mask k, V x) { return k ? x : 0.0; }
-FASTWAKE_INLINE V keep_fmsub(Mask k, V a, V b, V c) { return k ? a * b - c : 0.0; }
+[[maybe_unused]] FASTWAKE_INLINE V keep_fmsub(Mask k, V a, V b, V c) { return k ? a * b - c : 0.0; }
 FASTWAKE_INLINE V den_general(V c2, V core_n, int n) { return std::pow(std::pow(c2, n) + core_n, 1.0 / n); }
 
 #define FASTWAKE_LANE_LOOP _Pragma("omp simd")

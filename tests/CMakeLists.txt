@@ -8,7 +8,12 @@ function(fastwake_add_test name)
     FASTWAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FASTWAKE_EXE="$<TARGET_FILE:fastwake>")
   add_dependencies(${name} fastwake)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(FASTWAKE_SANITIZE)
+    # Listed when ctest runs, so that a sanitizer report at start-up is a failing test, not a build error.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 900)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 fastwake_add_test(vortex_test)

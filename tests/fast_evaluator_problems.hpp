@@ -38,7 +38,8 @@ inline Problem random_cloud(size_t n, Eigen::Index m, unsigned seed) {
   }
   p.targets.resize(3, m);
   for (Eigen::Index t = 0; t < m; ++t) p.targets.col(t) = Vec3(tbox(rng), tbox(rng), tbox(rng));
-  for (Eigen::Index t = 0; t < std::min<Eigen::Index>(m, 20); ++t)
+  // (No more end points than there are segments: with n < 20 this once read past them, found by make sanitize.)
+  for (Eigen::Index t = 0; t < std::min<Eigen::Index>({m, 20, static_cast<Eigen::Index>(n)}); ++t)
     p.targets.col(t) = Vec3(p.segments.ax[size_t(t)], p.segments.ay[size_t(t)], p.segments.az[size_t(t)]);
   return p;
 }

@@ -15,11 +15,14 @@ std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
 }  // namespace
 
+// Not under the sanitizers (make sanitize), which own malloc themselves.
+#ifndef FASTWAKE_SANITIZE
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* malloc(std::size_t n) {
   if (counting) ++allocations;
   return __libc_malloc(n);
 }
+#endif
 
 namespace fastwake {
 namespace {
@@ -74,6 +77,9 @@ TEST(Gmres, MatchesLuWithAndWithoutRestartsAndPreconditioner) {
 // The iteration takes its scratch space from the Gmres object: with a dense product and no
 // preconditioner (neither allocates) a whole solve, restarts included, allocates nothing.
 TEST(Gmres, SolveAllocatesNothing) {
+#ifdef FASTWAKE_SANITIZE
+  GTEST_SKIP() << "malloc is the sanitizers' in this build: allocations are counted in the Release build";
+#endif
   const int n = 120;
   const Eigen::MatrixXd A = random_matrix(n, 3);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
