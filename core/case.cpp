@@ -394,6 +394,8 @@ std::vector<PathPart> split_path(const std::string& path, const std::string& arg
     if (tok.empty()) throw InputError("--set " + arg + ": empty key in path '" + path + "'");
     const bool numeric = std::all_of(tok.begin(), tok.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
     if (numeric && !parts.empty() && !parts.back().index) {
+      // At most 9 digits: no array holds more, and stoul would throw on an overflow (found by fuzz_case).
+      if (tok.size() > 9) throw InputError("--set " + arg + ": index '" + tok + "' is out of range");
       parts.back().index = std::stoul(tok);
       continue;
     }

@@ -136,3 +136,10 @@ TEST(Faults, ARunawayWakeStopsWithTheNodeAndItsWake) {
   EXPECT_HAS(r.err, "of the wake of 'wing' is 1e+07 from the origin, more than 10^6 times the configuration's size");
   EXPECT_HAS(slurp(s.dir / "out" / "loads.csv"), "\n1,1,");
 }
+
+// Found by fuzz_case: an array index of 20 digits in a --set path threw std::out_of_range from
+// stoul, which `fastwake` reported with exit code 1 instead of 2.
+TEST(Fuzzed, AHugeSetIndexIsAnInputError) {
+  EXPECT_THROW(fastwake::read_case(kRotor, {"surface.99999999999999999999.chord=1"}), fastwake::InputError);
+  EXPECT_THROW(fastwake::read_case(kRotor, {"surface[99999999999999999999].chord=1"}), fastwake::InputError);
+}

@@ -152,7 +152,10 @@ TEST(Restart, AKilledRunLeavesACheckpointToGoOnFrom) {
   }
   const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   int restarted = 0;
-  for (double fraction : {0.3, 0.45, 0.6, 0.7, 0.8, 0.9}) {
+  // On a loaded machine the killed runs can start slower than the measured one, so that every kill
+  // falls before the first checkpoint: then later moments are tried too.
+  for (double fraction : {0.3, 0.45, 0.6, 0.7, 0.8, 0.9, 1.2, 1.6, 2.2, 3.0}) {
+    if (fraction > 1 && restarted > 0) break;
     const auto delay_ms = static_cast<int>(fraction * total_ms);
     fs::remove_all(out);
     const pid_t pid = spawn();
