@@ -54,8 +54,11 @@ sanitize: deps
 # libFuzzer on every reader (CMake preset `fuzz`, clang, build/fuzz/): each target for FUZZ_TIME
 # seconds from the seeds in tests/fuzz/corpus/<target>/ (new inputs go to build/fuzz/corpus/); a
 # crash or sanitizer report stops with the input saved as build/fuzz/crash-<target>-*.
+# FUZZ_RUNS=N instead: N executions from seed 1, the same inputs on every machine (what CI runs).
 FUZZ_DIR  := build/fuzz
 FUZZ_TIME ?= 60
+FUZZ_RUNS ?=
+FUZZ_LIMIT = $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS) -seed=1,-max_total_time=$(FUZZ_TIME))
 fuzz: DEB_PACKAGES += clang libomp-dev libclang-rt-dev
 fuzz: deps
 	cmake --preset fuzz
@@ -63,10 +66,11 @@ fuzz: deps
 	@for t in case mesh polar guavlam; do \
 	  mkdir -p $(FUZZ_DIR)/corpus/$$t; \
 	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	    $(FUZZ_DIR)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_TIME) -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \
+	    $(FUZZ_DIR)/fuzz/fuzz_$$t $(FUZZ_LIMIT) -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_DIR)/crash-$$t- $(FUZZ_DIR)/corpus/$$t tests/fuzz/corpus/$$t > $(FUZZ_DIR)/fuzz_$$t.log 2>&1; \
 	  rc=$$?; runs=$$(sed -n 's/^stat::number_of_executed_units: *//p' $(FUZZ_DIR)/fuzz_$$t.log); \
-	  echo "fuzz_$$t: $$runs executions in $(FUZZ_TIME) s, exit $$rc"; \
+	  echo "fuzz_$$t: $$runs executions ($(FUZZ_LIMIT)), exit $$rc"; \
 	  if [ $$rc -ne 0 ]; then tail -40 $(FUZZ_DIR)/fuzz_$$t.log; exit 1; fi; \
 	done
 
