@@ -127,6 +127,11 @@ double memory_limit(const CaseSpec& c, std::string& source) {
 }
 
 void check_case_limits(const CaseSpec& c) {
+  check_memory(c);
+  check_geometry(c, build_configuration(c));
+}
+
+void check_memory(const CaseSpec& c) {
   const ResourceEstimate e = estimate_resources(c);
   std::string source;
   const double limit = memory_limit(c, source);
@@ -139,7 +144,9 @@ void check_case_limits(const CaseSpec& c) {
     throw InputError(c.file.string() + ": the case needs " + e.describe() + ", more than the " + format_bytes(limit) + " of " +
                      source + "; use " + advice + ", or raise simulation.max_memory if the estimate is too high");
   }
-  const Configuration cfg = build_configuration(c);
+}
+
+void check_geometry(const CaseSpec& c, const Configuration& cfg) {
   for (const Surface& s : cfg.surfaces) {
     const Mesh& m = s.mesh;
     for (int i = 0; i < m.num_nodes(); ++i)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/case.hpp"
+#include "solvers/configuration.hpp"
 
 namespace fastwake {
 
@@ -34,5 +35,9 @@ std::string format_bytes(double bytes);
 /// generates the surfaces and refuses non-finite nodes and degenerate panels, naming the surface
 /// and the panel.
 void check_case_limits(const CaseSpec& c);
+/// The two halves of check_case_limits(): the memory estimate against the limit (before anything
+/// is built), and the generated surfaces' nodes and panels (run_case checks the configuration it runs).
+void check_memory(const CaseSpec& c);
+void check_geometry(const CaseSpec& c, const Configuration& cfg);
 
 }  // namespace fastwake
