@@ -98,6 +98,14 @@ class Tokens {
   int last_line_ = 0;
 };
 
+/// A LOCMAT panel's nodes in order with repeats dropped (a repeated node makes a triangle).
+std::vector<int> distinct_corners(const Quads& panels, int p) {
+  std::vector<int> c;
+  for (int k = 0; k < 4; ++k)
+    if (std::find(c.begin(), c.end(), panels(k, p)) == c.end()) c.push_back(panels(k, p));
+  return c;
+}
+
 std::filesystem::path beside(const std::filesystem::path& control, const std::string& name) {
   const std::filesystem::path p(name);
   return p.is_relative() ? control.parent_path() / p : p;
@@ -251,9 +259,7 @@ GuavlamBody read_geom(const std::filesystem::path& file, const std::filesystem::
 
   // Panels: four distinct corners, or three (a repeated corner: a triangle).
   for (int p = 0; p < b.np; ++p) {
-    std::vector<int> c;
-    for (int k = 0; k < 4; ++k)
-      if (std::find(c.begin(), c.end(), b.panels(k, p)) == c.end()) c.push_back(b.panels(k, p));
+    const std::vector<int> c = distinct_corners(b.panels, p);
     if (c.size() < 3) t.fail(t.line(), "LOCMAT: panel " + std::to_string(p + 1) + " has fewer than 3 distinct nodes");
     if (c.size() == 3 && !b.bluff) t.fail(t.line(), "LOCMAT: panel " + std::to_string(p + 1) + " of a lifting body is a triangle");
   }
@@ -412,9 +418,7 @@ FastWakeImport to_fastwake(const GuavlamCase& g) {
     for (int n = 0; n < b.nn; ++n) obj << "v " << num(b.nodes(0, n)) << " " << num(b.nodes(1, n)) << " " << num(b.nodes(2, n)) << "\n";
     for (int p = 0; p < b.np; ++p) {
       obj << "f";
-      std::vector<int> c;
-      for (int k = 0; k < 4; ++k)
-        if (std::find(c.begin(), c.end(), b.panels(k, p)) == c.end()) c.push_back(b.panels(k, p));
+      std::vector<int> c = distinct_corners(b.panels, p);
       if (reverse) std::reverse(c.begin(), c.end());
       for (int n : c) obj << " " << n + 1;
       obj << "\n";

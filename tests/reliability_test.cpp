@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "core/case.hpp"
 #include "process.hpp"
@@ -26,6 +27,14 @@ const fs::path kRotor = fs::path(FASTWAKE_SOURCE_DIR) / "cases" / "caradonna-tun
 
 Result command(const fastwake_test::ScratchCase& s, const std::string& args) {
   return run_command(std::string(FASTWAKE_EXE) + " " + args, s.dir / "out.txt", s.dir / "err.txt");
+}
+
+/// An unsteady case of flat plates (span 4, chord 1, 5 degrees), one per name, all at the origin.
+std::string unsteady_plates(const std::string& dt, int steps, const std::string& freestream, const std::vector<std::string>& names) {
+  std::string t = "[simulation]\ntype = \"unsteady\"\ndt = " + dt + "\nsteps = " + std::to_string(steps) +
+                  "\n[freestream]\nvelocity = " + freestream + "\n";
+  for (const std::string& n : names) t += "[[surface]]\nname = \"" + n + "\"\nspan = 4\nchord = 1\nalpha_deg = 5\n";
+  return t;
 }
 
 }  // namespace
@@ -113,9 +122,7 @@ TEST(Determinism, RotorLoadsAreTheSameBytesForOneAndTwoThreads) {
 // crash writing a state that has no loads yet (it once did, in the VTK writer).
 TEST(Faults, CoincidentSurfacesStopAtStepZeroWithExitThree) {
   fastwake_test::ScratchCase s("faults_coincident");
-  const std::string plate = "span = 4\nchord = 1\nalpha_deg = 5\n";
-  const fs::path c = s.write("twin.toml", "[simulation]\ntype = \"unsteady\"\ndt = 0.25\nsteps = 4\n[freestream]\nvelocity = [1, 0, 0]\n"
-                                          "[[surface]]\nname = \"a\"\n" + plate + "[[surface]]\nname = \"b\"\n" + plate);
+  const fs::path c = s.write("twin.toml", unsteady_plates("0.25", 4, "[1, 0, 0]", {"a", "b"}));
   const Result r = command(s, "run " + quote(c) + " --out " + quote(s.dir / "out"));
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_HAS(r.err, "simulation stopped at step 0: the influence matrix is singular");
@@ -128,8 +135,7 @@ TEST(Faults, CoincidentSurfacesStopAtStepZeroWithExitThree) {
 // unit, whose wake, shed at step 1, is carried 10^7 away by step 2.
 TEST(Faults, ARunawayWakeStopsWithTheNodeAndItsWake) {
   fastwake_test::ScratchCase s("faults_runaway");
-  const fs::path c = s.write("fast.toml", "[simulation]\ntype = \"unsteady\"\ndt = 1\nsteps = 3\n[freestream]\nvelocity = [1e7, 0, 0]\n"
-                                          "[[surface]]\nname = \"wing\"\nspan = 4\nchord = 1\nalpha_deg = 5\n");
+  const fs::path c = s.write("fast.toml", unsteady_plates("1", 3, "[1e7, 0, 0]", {"wing"}));
   const Result r = command(s, "run " + quote(c) + " --out " + quote(s.dir / "out"));
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_HAS(r.err, "simulation stopped at step 2: node 1 (row 1) of the wake of 'wing'");
