@@ -8,6 +8,7 @@ add_library(fastwake_core
   generators.cpp
   closed_body.cpp
   point_search.cpp
+  intersections.cpp
   mesh_io.cpp
   lifting_mesh.cpp
   guavlam.cpp

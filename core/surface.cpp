@@ -1,6 +1,7 @@
 #include "core/surface.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace fastwake {
 
@@ -12,6 +13,18 @@ std::optional<LatticePlacement> lattice_placement_from_string(std::string_view s
   if (s == "quarter-chord") return LatticePlacement::QuarterChord;
   if (s == "mesh") return LatticePlacement::MeshCoincident;
   return std::nullopt;
+}
+
+std::string panel_name(const Surface& s, int p) {
+  std::string name = "panel " + std::to_string(p + 1);
+  if (s.grid) {
+    name += " (chordwise ";
+    name += std::to_string(p / s.grid->spanwise + 1);
+    name += ", spanwise ";
+    name += std::to_string(p % s.grid->spanwise + 1);
+    name += ')';
+  }
+  return name;
 }
 
 Lattice build_lattice(const Surface& s, LatticePlacement placement) {

@@ -78,6 +78,10 @@ struct Lattice {
   int num_rings() const { return static_cast<int>(rings.cols()); }
 };
 
+/// "panel p (chordwise i, spanwise j)" (1-based) for panel index p (0-based) of s; without a
+/// structured grid, "panel p".
+std::string panel_name(const Surface& s, int p);
+
 /// Builds the lattice. QuarterChord needs a structured grid; throws std::invalid_argument otherwise.
 Lattice build_lattice(const Surface& s, LatticePlacement placement);
 

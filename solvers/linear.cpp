@@ -1,6 +1,7 @@
 #include "solvers/linear.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace fastwake {
@@ -131,6 +132,7 @@ Gmres::Result Gmres::solve(LinearOperator& A, Preconditioner* M, const Eigen::Ve
     const double beta_new = r_.norm();
     if (!(beta_new < beta * (1 - 1e-12)) && beta_new > target) {  // stagnation: no progress in a whole cycle
       beta = beta_new;
+      res.stagnated = true;
       break;
     }
     beta = beta_new;
@@ -185,6 +187,22 @@ void PinnedLU::finish(const std::vector<ClosedBlock>& blocks) {
     for (size_t c = 0; c < nb; ++c)
       W_(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(c)) =
           w_[b].segment(blocks_[c].first, blocks_[c].count).sum();
+}
+
+int PinnedLU::weakest_column() const {
+  if (!lu_) return -1;
+  const Eigen::MatrixXd& lu = lu_->matrixLU();
+  int weakest = 0;
+  double smallest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < lu.cols(); ++k) {
+    double ratio = std::abs(lu(k, k));
+    if (std::isnan(ratio)) ratio = 0;  // after a zero pivot: the first zero is the place
+    if (ratio < smallest) {
+      smallest = ratio;
+      weakest = static_cast<int>(k);
+    }
+  }
+  return weakest;
 }
 
 Eigen::VectorXd PinnedLU::solve(const Eigen::VectorXd& b) {

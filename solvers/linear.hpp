@@ -111,11 +111,16 @@ class Gmres {
     int iterations = 0;
     double residual = 0;  ///< true relative residual at the end
     bool converged = false;
+    /// A whole restart cycle left the residual where it was (above the tolerance): more
+    /// iterations would not help. Reaching max_iterations while still progressing is not this.
+    bool stagnated = false;
   };
   Gmres(Eigen::Index n, int restart);
   /// Improves x (the starting guess) towards A x = b; M may be null (no preconditioner).
   Result solve(LinearOperator& A, Preconditioner* M, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance,
                int max_iterations);
+  /// b − A x at the end of the last solve.
+  const Eigen::VectorXd& residual() const { return r_; }
 
  private:
   int m_;
@@ -157,6 +162,10 @@ class PinnedLU {
   void invalidate() { lu_.reset(); }
   Eigen::VectorXd solve(const Eigen::VectorXd& b);
   double rcond() const { return lu_ ? lu_->rcond() : 0.0; }
+  /// The column k whose pivot |U(k,k)| is the smallest (the first zero one): the ring whose
+  /// influence is the most nearly a combination of the earlier columns' (where a singular matrix is
+  /// singular).
+  int weakest_column() const;
   int factorizations() const { return count_; }
   /// s_b of the last solve, one per closed block.
   const Eigen::VectorXd& transpiration() const { return s_; }

@@ -62,7 +62,7 @@ NearFieldPreconditioner::NearFieldPreconditioner(const SegmentKernel& kernel, co
   impl_->M.makeCompressed();
   impl_->lu.compute(impl_->M);
   if (impl_->lu.info() != Eigen::Success)
-    throw std::runtime_error("near-field preconditioner: the sparse factorisation failed (singular near field?)");
+    throw SingularNearField("the near-field preconditioner's sparse factorisation failed: its matrix is singular");
 }
 
 NearFieldPreconditioner::~NearFieldPreconditioner() = default;

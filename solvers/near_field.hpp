@@ -4,6 +4,7 @@
 // matrix factorised once by SuiteSparse UMFPACK (Eigen's UmfPackSupport; Eigen's SparseLU when
 // FastWake is built without SuiteSparse). The only unit that includes SuiteSparse.
 #include <memory>
+#include <stdexcept>
 #include <string_view>
 
 #include "core/vortex.hpp"
@@ -11,6 +12,12 @@
 #include "solvers/linear.hpp"
 
 namespace fastwake {
+
+/// The near-field matrix could not be factorised (it is singular: coincident rings).
+class SingularNearField : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 class NearFieldPreconditioner final : public Preconditioner {
  public:

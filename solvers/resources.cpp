@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/intersections.hpp"
+#include "core/kinematics.hpp"
 #include "solvers/configuration.hpp"
 
 namespace fastwake {
@@ -146,6 +148,59 @@ void check_memory(const CaseSpec& c) {
   }
 }
 
+namespace {
+
+/// The surfaces' meshes where they are at t = 0 (in the case axes).
+std::vector<Mesh> placed_meshes(const Configuration& cfg) {
+  std::vector<Mesh> placed;
+  for (size_t i = 0; i < cfg.surfaces.size(); ++i) {
+    Mesh m = cfg.surfaces[i].mesh;
+    Pose p;
+    for (const FrameMotion& f : cfg.frames[i]) p = p.compose(f.pose(0, 1.0));
+    m.nodes = (p.R * m.nodes).colwise() + p.origin;
+    placed.push_back(std::move(m));
+  }
+  return placed;
+}
+
+/// A mesh crossing itself, a surface on another, and panels inside a closed body (at t = 0).
+void check_intersections(const CaseSpec& c, const Configuration& cfg) {
+  const std::vector<Surface>& S = cfg.surfaces;
+  const std::vector<Mesh> placed = placed_meshes(cfg);
+  const std::string at = c.file.string() + ": ";
+  double size = 0;  // the configuration's size: the largest surface's bounding-box diagonal
+  for (const Mesh& m : placed)
+    if (m.num_nodes() > 0) size = std::max(size, (m.nodes.rowwise().maxCoeff() - m.nodes.rowwise().minCoeff()).norm());
+  for (size_t i = 0; i < S.size(); ++i)
+    if (const auto pq = find_self_intersection(placed[i]))
+      throw InputError(at + "surface '" + S[i].name + "' crosses itself: " + panel_name(S[i], pq->first) + " and " +
+                       panel_name(S[i], pq->second) + " intersect (a self-intersecting mesh)");
+  const double touch = 1e-9 * size;
+  for (size_t a = 0; a < S.size(); ++a)
+    for (size_t b = 0; b < S.size(); ++b) {
+      if (a == b) continue;
+      if (b > a) {
+        const auto on = panels_on_mesh(placed[b], placed[a], touch);
+        if (!on.empty())
+          throw InputError(at + "surface '" + S[b].name + "': the centre of its " + panel_name(S[b], on[0].first) + " lies on " +
+                           panel_name(S[a], on[0].second) + " of surface '" + S[a].name +
+                           "': coincident or overlapping surfaces (a surface given twice?)");
+      }
+      if (!S[b].closed) continue;
+      const std::vector<int> inside = panels_inside(placed[a], placed[b]);
+      if (inside.empty()) continue;
+      std::string what = inside.size() == static_cast<size_t>(placed[a].num_panels())
+                             ? "surface '" + S[a].name + "' lies inside the closed body '" + S[b].name + "'"
+                             : "surface '" + S[a].name + "': " + std::to_string(inside.size()) + " of its " +
+                                   std::to_string(placed[a].num_panels()) + " panels lie inside the closed body '" + S[b].name +
+                                   "' (the first: " + panel_name(S[a], inside[0]) + ")";
+      throw InputError(at + what + "; the flow inside a closed body is not the flow about it: every surface must lie outside "
+                                   "the closed bodies (end a wing at the body's surface)");
+    }
+}
+
+}  // namespace
+
 void check_geometry(const CaseSpec& c, const Configuration& cfg) {
   for (const Surface& s : cfg.surfaces) {
     const Mesh& m = s.mesh;
@@ -157,16 +212,14 @@ void check_geometry(const CaseSpec& c, const Configuration& cfg) {
     const PanelGeometry g = panel_geometry(m.nodes, m.panels);
     for (int p = 0; p < m.num_panels(); ++p)
       if (!(g.areas(p) > 1e-12 * size * size)) {
-        std::string where = "panel " + std::to_string(p + 1);
-        if (s.grid)
-          where += " (chordwise " + std::to_string(p / s.grid->spanwise + 1) + ", spanwise " + std::to_string(p % s.grid->spanwise + 1) + ")";
         char area[64];
         std::snprintf(area, sizeof area, "%.3g", g.areas(p));
-        throw InputError(c.file.string() + ": surface '" + s.name + "': " + where + " has area " + area +
+        throw InputError(c.file.string() + ": surface '" + s.name + "': " + panel_name(s, p) + " has area " + area +
                          ", not above 1e-12 of the surface's size squared: a degenerate panel (check the chord, span, radius or "
                          "aspect_ratio and the panel counts; a mesh's coincident nodes)");
       }
   }
+  check_intersections(c, cfg);
 }
 
 }  // namespace fastwake

@@ -202,6 +202,7 @@ nlohmann::json UnsteadySimulation::summary(bool warn) const {
                                      {"convection", std::string(to_string(c_.convection))},
                                      {"factorizations", solver_.factorizations()},
                                      {"rigid", solver_.rigid()}};
+  if (c_.linear == LinearSolverKind::Lu && std::isfinite(solver_.min_rcond())) s["min_rcond"] = solver_.min_rcond();
   if (c_.linear == LinearSolverKind::Gmres) {
     const GmresOptions& g = solver_.options().linear.gmres;
     const LinearSummary& L = solver_.linear_summary();

@@ -82,6 +82,7 @@ SteadySolution solve_steady(std::vector<Surface> surfaces, const Vec3& freestrea
   {
     ScopedTimer t(sol.times, "solve");
     CirculationSolver solver(opt.linear, sol.closed, areas);
+    solver.set_ring_names([&](int g) { return bound_ring_name(sol.surfaces, sys.bound_offset, g); });
     std::unique_ptr<LinearOperator> op;
     if (!gmres) solver.factorize(std::move(A));
     else if (dense) op = std::make_unique<DenseOperator>(A);

@@ -74,6 +74,7 @@ UnsteadySolver::UnsteadySolver(std::vector<Surface> body_surfaces, std::vector<F
   G_ = Eigen::VectorXd::Zero(nb_);
   G_prev_ = G_;
   circulation_ = std::make_unique<CirculationSolver>(opt_.linear, closed_, areas_);
+  circulation_->set_ring_names([this](int g) { return bound_ring_name(surfaces_, offset_, g); });
   if (opt_.force == ForceMethod::KuttaJoukowski) lifting_ = lifting_rings(surfaces_, body_lattices_);
   viscous_ = ViscousCorrection(surfaces_, body_lattices_, offset_, opt_.viscous);
   tangents_ = Points::Zero(3, nb_);
@@ -244,6 +245,7 @@ void UnsteadySolver::save(Checkpoint& c) const {
     c.put(k + "history", Eigen::MatrixXd(prev_u_[s]));
   }
   c.put("solver.G", G_);
+  c.put("solver.condition", circulation_->condition_state());
   c.put("solver.G_prev", G_prev_);
   c.put("solver.viscous", viscous_.state());
   const ViscousStats& v = viscous_.stats();
@@ -264,7 +266,7 @@ void UnsteadySolver::restore(const Checkpoint& c) {
   // for a rigid configuration, its only LU): the same matrix to the bit.
   initialize_wakes();
   assemble_matrix();
-  if (rigid_) circulation_->prepare_near_field(near_field_factory());  // never rebuilt by a rigid configuration
+  if (rigid_) circulation_->prepare_near_field(near_field_factory(), 0);  // never rebuilt by a rigid configuration
   step_ = static_cast<int>(c.integer("solver.step"));
   place_surfaces();
   for (size_t s = 0; s < wakes_.size(); ++s) {
@@ -284,6 +286,7 @@ void UnsteadySolver::restore(const Checkpoint& c) {
   }
   G_ = c.vector("solver.G");
   G_prev_ = c.vector("solver.G_prev");
+  if (c.has("solver.condition")) circulation_->set_condition_state(c.doubles("solver.condition"));
   if (G_.size() != nb_ || G_prev_.size() != nb_)
     throw std::runtime_error("the checkpoint has " + std::to_string(G_.size()) + " bound rings, the case " + std::to_string(nb_));
   const std::vector<double>& v = c.doubles("solver.viscous_stats");

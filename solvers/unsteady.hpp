@@ -112,6 +112,8 @@ class UnsteadySolver {
   int factorizations() const { return circulation_->summary().factorizations; }
   /// GMRES statistics over all solves (lu: solves and factorisations only).
   const LinearSummary& linear_summary() const { return circulation_->summary(); }
+  /// lu: the smallest reciprocal condition estimate of any factorisation so far.
+  double min_rcond() const { return circulation_->min_rcond(); }
   bool rigid() const { return rigid_; }
   /// Number of rigid bodies (distinct frame chains); blocks between different bodies are
   /// recomputed every step, blocks within one body never.

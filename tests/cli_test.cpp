@@ -372,7 +372,8 @@ TEST_F(Cli, BadInputKeepsThePreviousResults) {
 // step, the outputs written so far are kept, and there is no summary.json that could pass for a result.
 TEST_F(Cli, NonFiniteSolutionExitsThree) {
   const std::string s = "span = 4\nchord = 1\nalpha_deg = 5\nchordwise_panels = 2\nspanwise_panels = 4\n";
-  const fs::path c = write("coincident.toml", "[[surface]]\nname = \"a\"\n" + s + "[[surface]]\nname = \"b\"\n" + s);
+  // Two wings 10^-7 apart (coincident ones are refused by `check`, exit code 2).
+  const fs::path c = write("coincident.toml", "[[surface]]\nname = \"a\"\n" + s + "[[surface]]\nname = \"b\"\norigin = [0, 0, 1e-7]\n" + s);
   const fs::path out = dir_ / "out";
   ASSERT_FALSE(run_wing(out).is_null());
   const Result r = fastwake("run " + quote(c) + " --out " + quote(out));
@@ -474,10 +475,11 @@ TEST_F(Cli, CoreGrowthCaseReportsTheRateAndWritesWakeCoreRadii) {
 }
 
 TEST_F(Cli, NearlySingularSystemIsRejectedNotSolved) {
-  // Two coincident 4 × 8 wings: the LU does not break down exactly but the result is garbage
-  // (CL ~ 1e22); the rcond check stops the run with exit code 3.
+  // Two 4 × 8 wings 10^-7 apart: the LU does not break down exactly but the result would be
+  // garbage; the condition check stops the run with exit code 3. (Coincident wings are refused
+  // before any work, exit code 2.)
   const std::string s = "span = 4\nchord = 1\nalpha_deg = 5\nchordwise_panels = 4\nspanwise_panels = 8\n";
-  const fs::path c = write("twins.toml", "[[surface]]\nname = \"a\"\n" + s + "[[surface]]\nname = \"b\"\n" + s);
+  const fs::path c = write("twins.toml", "[[surface]]\nname = \"a\"\n" + s + "[[surface]]\nname = \"b\"\norigin = [0, 0, 1e-7]\n" + s);
   const Result r = fastwake("run " + quote(c) + " --out " + quote(dir_ / "out"));
   EXPECT_EQ(r.code, 3) << r.err << r.out;
   EXPECT_HAS(r.err, "singular");

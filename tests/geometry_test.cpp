@@ -12,7 +12,9 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/closed_body.hpp"
 #include "core/generators.hpp"
+#include "core/intersections.hpp"
 #include "core/surface.hpp"
 
 namespace fastwake {
@@ -384,6 +386,65 @@ TEST(Lattice, PlacementNamesRoundTrip) {
   for (LatticePlacement p : {LatticePlacement::QuarterChord, LatticePlacement::MeshCoincident})
     EXPECT_EQ(lattice_placement_from_string(to_string(p)), p);
   EXPECT_FALSE(lattice_placement_from_string("quarter").has_value());
+}
+
+// The unit cube [0, 1]^3 as a closed mesh with outward normals.
+Mesh unit_cube() {
+  Mesh m;
+  m.nodes.resize(3, 8);
+  for (int v = 0; v < 8; ++v) m.nodes.col(v) = Vec3(v >> 2, (v >> 1) & 1, v & 1);
+  m.panels.resize(4, 6);
+  m.panels << 0, 4, 0, 2, 0, 1,  //
+      1, 6, 4, 3, 2, 5,          //
+      3, 7, 5, 7, 6, 7,          //
+      2, 5, 1, 6, 4, 3;
+  return m;
+}
+
+// The winding number is 1 inside a closed, outward mesh and 0 outside (near and far), also for
+// a curved body of many panels; it is what `check` uses to find panels inside a closed body.
+TEST(Intersections, WindingNumberIsOneInsideAndZeroOutside) {
+  const Mesh cube = unit_cube();
+  EXPECT_GT(check_closed_mesh(cube).volume, 0) << "the test cube must be outward";
+  EXPECT_NEAR(winding_number(cube, Vec3(0.5, 0.5, 0.5)), 1.0, 1e-12);
+  EXPECT_NEAR(winding_number(cube, Vec3(0.99, 0.01, 0.5)), 1.0, 1e-12);
+  EXPECT_NEAR(winding_number(cube, Vec3(1.01, 0.5, 0.5)), 0.0, 1e-12);
+  EXPECT_NEAR(winding_number(cube, Vec3(-40, 7, 3)), 0.0, 1e-12);
+  const Surface ball = make_sphere(SphereParams{}, "ball", "ball");
+  EXPECT_NEAR(winding_number(ball.mesh, Vec3(0.3, -0.2, 0.9)), 1.0, 1e-9);
+  EXPECT_NEAR(winding_number(ball.mesh, Vec3(0.3, -0.2, 1.01)), 0.0, 1e-9);
+  // A plate of span 4 (y in [0, 4], 8 uniform strips) and chord 0.5 through the cube at z = 0.5:
+  // its 2 strips of centres y < 1, 8 of its 32 panels, are inside.
+  FlatPlateParams pp;
+  pp.span = 4;
+  pp.chord = 0.5;
+  pp.origin = Vec3(0.2, 2, 0.5);
+  const Mesh plate = make_flat_plate(pp, "p", "p").mesh;
+  const std::vector<int> in = panels_inside(plate, cube);
+  EXPECT_EQ(in.size(), 8u);
+  for (int p : in) EXPECT_LT(panel_geometry(plate.nodes, plate.panels).centroids(1, p), 1.0);
+}
+
+// Generated bodies do not cross themselves (no false alarms on curved meshes with triangle
+// fans at their poles); a cube with one corner pushed through the opposite face does.
+TEST(Intersections, SelfIntersectionIsFoundAndGeneratedBodiesAreClean) {
+  EXPECT_FALSE(find_self_intersection(unit_cube()).has_value());
+  EXPECT_FALSE(find_self_intersection(make_sphere(SphereParams{}, "s", "s").mesh).has_value());
+  SphereParams cube_sphere;
+  cube_sphere.mesh = SphereMesh::CubeSphere;
+  EXPECT_FALSE(find_self_intersection(make_sphere(cube_sphere, "s", "s").mesh).has_value());
+  EXPECT_FALSE(find_self_intersection(make_fuselage(FuselageParams{}, "f", "f").mesh).has_value());
+  Mesh dented = unit_cube();
+  dented.nodes.col(7) = Vec3(0.4, 0.6, -0.5);  // corner (1, 1, 1) through the face z = 0
+  const auto hit = find_self_intersection(dented);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NE(hit->first, hit->second);
+  // Two coincident plates: every centre of one lies on the other; 10^-6 apart, none at 10^-9.
+  const Mesh a = make_flat_plate(FlatPlateParams{}, "a", "a").mesh;
+  Mesh b = a;
+  EXPECT_EQ(panels_on_mesh(b, a, 1e-9).size(), static_cast<size_t>(a.num_panels()));
+  b.nodes.row(2).array() += 1e-6;
+  EXPECT_TRUE(panels_on_mesh(b, a, 1e-9).empty());
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 #include <atomic>
 #include <cstdlib>
 #include <random>
+#include <string>
 
+#include "solvers/circulation_solver.hpp"
+#include "solvers/faults.hpp"
 #include "solvers/linear.hpp"
 
 // Counts heap allocations while `counting` is set: malloc itself is interposed (glibc), since
@@ -130,6 +133,115 @@ TEST(ClosedSystem, PinnedLuAndGaugedGmresSolveTheSameConsistentSystem) {
   Eigen::VectorXd d = x - G;
   EXPECT_LT((d.head(k).array() - d.head(k).mean()).abs().maxCoeff(), 1e-9) << "block: equal up to a constant";
   EXPECT_LT(d.tail(n - k).cwiseAbs().maxCoeff(), 1e-9) << "outside the block: equal";
+}
+
+}  // namespace
+}  // namespace fastwake
+
+namespace fastwake {
+namespace {
+
+// The cyclic shift S e_i = e_{i+1 mod n} with b = e_1: the Krylov space of m < n products holds
+// no better x than 0 (the answer is e_n), so restarted GMRES(m) makes no progress at all, the
+// textbook stagnating system. It must say so, and not only that it missed the tolerance.
+Eigen::MatrixXd cyclic_shift(int n) {
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) S((i + 1) % n, i) = 1.0;
+  return S;
+}
+
+TEST(Gmres, ACyclicShiftStagnatesAndSaysSo) {
+  const int n = 10;
+  const Eigen::MatrixXd S = cyclic_shift(n);
+  DenseOperator op(S);  // holds a reference
+  const Eigen::VectorXd b = Eigen::VectorXd::Unit(n, 0);
+  Gmres g(n, 3);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  const Gmres::Result r = g.solve(op, nullptr, b, x, 1e-8, 1000);
+  EXPECT_TRUE(r.stagnated);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 3) << "one cycle without progress ends the solve";
+  EXPECT_NEAR(r.residual, 1.0, 1e-12);
+  // With a whole Krylov space GMRES solves it: no stagnation.
+  Gmres full(n, n);
+  x.setZero();
+  const Gmres::Result ok = full.solve(op, nullptr, b, x, 1e-8, 1000);
+  EXPECT_TRUE(ok.converged);
+  EXPECT_FALSE(ok.stagnated);
+  // Running out of products while still progressing is not stagnation.
+  const Eigen::MatrixXd A = random_matrix(60, 5);
+  DenseOperator op2(A);
+  Gmres short_run(60, 5);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(60);
+  const Gmres::Result cut = short_run.solve(op2, nullptr, Eigen::VectorXd::Ones(60), y, 1e-14, 7);
+  EXPECT_FALSE(cut.converged);
+  EXPECT_FALSE(cut.stagnated);
+}
+
+// In the circulation solve a stagnating GMRES is a numerical fault (exit code 3) naming the step,
+// the residual and the ring with the largest residual; a singular LU names its most nearly
+// dependent column.
+TEST(CirculationSolver, StagnationAndSingularityAreFaultsNamingTheRing) {
+  const int n = 10;
+  LinearOptions gm;
+  gm.kind = LinearSolverKind::Gmres;
+  gm.gmres.preconditioner = GmresPreconditioner::None;
+  gm.gmres.restart = 3;
+  CirculationSolver solver(gm, {}, Eigen::VectorXd::Ones(n));
+  solver.set_ring_names([](int g) { return "ring #" + std::to_string(g); });
+  const Eigen::MatrixXd S = cyclic_shift(n);
+  DenseOperator op(S);  // holds a reference
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd b = Eigen::VectorXd::Unit(n, 0);
+  try {
+    solver.solve(&op, {}, b, x, 7);
+    ADD_FAILURE() << "no fault";
+  } catch (const NumericalFault& f) {
+    EXPECT_EQ(f.step(), 7);
+    const std::string m = f.what();
+    EXPECT_NE(m.find("GMRES stagnated at relative residual 1 after 3 iterations"), std::string::npos) << m;
+    EXPECT_NE(m.find("the largest residual is at ring #0"), std::string::npos) << m;  // r = b = e_1
+  }
+  // Column 2 = column 0 + column 1: the zero pivot is at column 2.
+  Eigen::MatrixXd A = random_matrix(5, 11);
+  A.col(2) = A.col(0) + A.col(1);
+  LinearOptions lu;
+  CirculationSolver direct(lu, {}, Eigen::VectorXd::Ones(5));
+  direct.factorize(A);
+  try {
+    direct.solve(nullptr, {}, Eigen::VectorXd::Ones(5), x, 0);
+    ADD_FAILURE() << "no fault";
+  } catch (const NumericalFault& f) {
+    const std::string m = f.what();
+    EXPECT_NE(m.find("step 0: the influence matrix is singular"), std::string::npos) << m;
+    EXPECT_NE(m.find("its most nearly dependent column is bound ring 3"), std::string::npos) << m;
+  }
+}
+
+// The condition watch: a matrix whose condition grows by more than 10^6 after the first
+// factorisation (bodies closing in on each other) stops the run; one that stays put does not.
+TEST(CirculationSolver, AConditionEstimateThatExplodesIsAFault) {
+  LinearOptions lu;
+  CirculationSolver solver(lu, {}, Eigen::VectorXd::Ones(4));
+  Eigen::VectorXd x;
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(4);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(4, 4);
+  solver.factorize(A);
+  solver.solve(nullptr, {}, b, x, 0);
+  A(3, 3) = 1e-5;  // condition 1e5: allowed
+  solver.factorize(A);
+  solver.solve(nullptr, {}, b, x, 1);
+  EXPECT_NEAR(solver.min_rcond(), 1e-5, 1e-6);
+  A(3, 3) = 1e-7;  // condition 1e7, 10^7 times the first
+  solver.factorize(A);
+  try {
+    solver.solve(nullptr, {}, b, x, 2);
+    ADD_FAILURE() << "no fault";
+  } catch (const NumericalFault& f) {
+    const std::string m = f.what();
+    EXPECT_NE(m.find("step 2: the influence matrix's condition estimate grew from 1 at step 0 to 1e+07"), std::string::npos) << m;
+    EXPECT_NE(m.find("bound ring 4"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,65 @@ TEST(Resources, MaxMemoryOverridesTheMachinesLimit) {
   EXPECT_HAS(bad.err, "key 'simulation.max_memory': expected a positive number of bytes or a size with its unit");
 }
 
+// Surfaces that cannot both be there are refused before any work (exit code 2), naming both:
+// a surface given twice, one mesh crossing itself, a wing inside a sphere and partly inside it,
+// and two overlapping spheres.
+TEST(Geometry, OverlappingAndIntersectingSurfacesAreRefused) {
+  fastwake_test::ScratchCase s("geometry_overlap");
+  const auto refused = [&](const std::string& args, const std::string& message) {
+    const Result r = command(s, "check " + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+    EXPECT_HAS(r.err, message);
+  };
+  const fs::path twin = s.write("twin.toml", unsteady_plates("0.25", 4, "[1, 0, 0]", {"a", "b"}));
+  refused(quote(twin), "surface 'b': the centre of its panel 1 (chordwise 1, spanwise 1) lies on panel 1 (chordwise 1, spanwise 1) of "
+                       "surface 'a': coincident or overlapping surfaces");
+  // Placed by frames: the same plate moved by a frame onto the other one is coincident too.
+  const fs::path framed = s.write("framed.toml", unsteady_plates("0.25", 4, "[1, 0, 0]", {"a"}) +
+                                                     "[[frame]]\nname = \"f\"\norigin = [0, 0, 1]\n"
+                                                     "[[surface]]\nname = \"b\"\nframe = \"f\"\nspan = 4\nchord = 1\nalpha_deg = 5\n"
+                                                     "origin = [0, 0, -1]\n");
+  refused(quote(framed), "coincident or overlapping surfaces");
+
+  // Two unit cubes in one closed mesh, the second shifted by (0.5, 0.4, 0.3): their faces cross.
+  // With the shift (0.5, 0.5, 0.5) the crossing runs exactly along the faces' diagonals.
+  for (const char* shift : {"0.5 0.4 0.3", "0.5 0.5 0.5"}) {
+    std::istringstream d(shift);
+    double dx = 0, dy = 0, dz = 0;
+    d >> dx >> dy >> dz;
+    std::ostringstream obj;
+    for (int c = 0; c < 2; ++c)
+      for (int v = 0; v < 8; ++v) obj << "v " << c * dx + (v >> 2) << ' ' << c * dy + ((v >> 1) & 1) << ' ' << c * dz + (v & 1) << '\n';
+    for (int c = 0; c < 2; ++c)
+      for (const char* f : {"1 2 4 3", "5 7 8 6", "1 5 6 2", "3 4 8 7", "1 3 7 5", "2 6 8 4"}) {
+        std::istringstream q(f);
+        obj << 'f';
+        for (int k; q >> k;) obj << ' ' << k + 8 * c;
+        obj << '\n';
+      }
+    s.write("cubes.obj", obj.str());
+    const fs::path mesh = s.write("cubes.toml", "[simulation]\ntype = \"steady\"\n[freestream]\nvelocity = [1, 0, 0]\n"
+                                                "[reference]\nvelocity = 1\narea = 1\nlength = 1\n"
+                                                "[[surface]]\nname = \"blob\"\ngenerator = \"mesh\"\nfile = \"cubes.obj\"\n");
+    refused(quote(mesh), "surface 'blob' crosses itself: panel ");  // "panel i and panel j intersect"
+  }
+
+  const std::string ball = "[simulation]\ntype = \"steady\"\n[freestream]\nvelocity = [1, 0, 0]\n"
+                           "[[surface]]\nname = \"ball\"\ngenerator = \"sphere\"\nradius = 1\n";
+  const fs::path inside = s.write("inside.toml", ball + "[[surface]]\nname = \"wing\"\nspan = 0.4\nchord = 0.2\norigin = [-0.1, -0.2, 0]\n");
+  refused(quote(inside), "surface 'wing' lies inside the closed body 'ball'; the flow inside a closed body is not the flow about it");
+  // Span 4 through the unit sphere, centred: of its 8 cosine-spaced strips (nodes at y = 2 cos(j pi / 8):
+  // strip centres at |y| = 0.38, 1.09, 1.63, 1.92) the middle two are inside, 2 x 4 of its 32 panels,
+  // the first in index order at chordwise 1, spanwise 4.
+  refused(quote(inside) + " --set surface.1.span=4 --set 'surface.1.origin=[-0.1, 0, 0]'",
+          "surface 'wing': 8 of its 32 panels lie inside the closed body 'ball' (the first: panel 4 (chordwise 1, spanwise 4))");
+  const fs::path two = s.write("two.toml", ball + "[[surface]]\nname = \"other\"\ngenerator = \"sphere\"\nradius = 1\ncenter = [1.5, 0, 0]\n");
+  refused(quote(two), "panels lie inside the closed body 'other'");
+  // Apart, the spheres are a valid case.
+  const Result r = command(s, "check " + quote(two) + " --set 'surface.1.center=[2.5, 0, 0]'");
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
 // A chord of 1e-300 (aspect_ratio = 1e300) once crashed `run`; a flat plate's chord of 1e-300 made a
 // singular matrix. Both are refused as degenerate panels by `check` and by `run`, exit code 2.
 TEST(Geometry, DegeneratePanelsAreRefusedNamingTheSurfaceAndPanel) {
@@ -117,17 +177,50 @@ TEST(Determinism, RotorLoadsAreTheSameBytesForOneAndTwoThreads) {
   }
 }
 
-// Two coincident plates make a singular influence matrix at step 0, before any loads exist: the run
-// stops with exit code 3 naming the step and the cause, keeps loads.csv (its header), and does not
-// crash writing a state that has no loads yet (it once did, in the VTK writer).
-TEST(Faults, CoincidentSurfacesStopAtStepZeroWithExitThree) {
+// Two plates 10^-7 apart (not coincident to the geometry check's 10^-9 of the size) make an
+// influence matrix singular to working precision at step 0, before any loads exist: the run stops
+// with exit code 3 naming the step and the cause, keeps loads.csv (its header), and does not crash
+// writing a state that has no loads yet (it once did, in the VTK writer).
+TEST(Faults, NearlyCoincidentSurfacesStopAtStepZeroWithExitThree) {
   fastwake_test::ScratchCase s("faults_coincident");
   const fs::path c = s.write("twin.toml", unsteady_plates("0.25", 4, "[1, 0, 0]", {"a", "b"}));
-  const Result r = command(s, "run " + quote(c) + " --out " + quote(s.dir / "out"));
+  const Result r = command(s, "run " + quote(c) + " --set 'surface.1.origin=[0, 0, 1e-7]' --out " + quote(s.dir / "out"));
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_HAS(r.err, "simulation stopped at step 0: the influence matrix is singular");
-  EXPECT_HAS(r.err, "coincident or overlapping surfaces");
+  EXPECT_HAS(r.err, "simulation stopped at step 0: the influence matrix is singular to working precision (condition estimate ");
+  EXPECT_HAS(r.err, "of surface 'b'; coincident, overlapping or colliding surfaces");
   EXPECT_HAS(slurp(s.dir / "out" / "loads.csv"), "step,time,CFx");
+}
+
+// A plate falling onto another (a frame moving at -1 in z, dt 0.1) closes the gap to `gap` at
+// step 5: the influence matrix is refactorised every step (relative motion) and the condition
+// watch stops the run there (exit code 3) naming the step, the estimate and a ring of the moving
+// plate, with steps 0 to 4 kept in loads.csv. A gap of 10^-3 is not stopped.
+TEST(Faults, ACollisionStopsTheRunWhereTheMatrixBecomesSingular) {
+  fastwake_test::ScratchCase s("faults_collision");
+  const std::string two = "[simulation]\ntype = \"unsteady\"\ndt = 0.1\nsteps = 7\n[freestream]\nvelocity = [1, 0, 0]\n"
+                          "[[frame]]\nname = \"falling\"\nvelocity = [0, 0, -1]\n"
+                          "[[surface]]\nname = \"lower\"\nspan = 4\nchord = 1\n"
+                          "[[surface]]\nname = \"upper\"\nframe = \"falling\"\nspan = 4\nchord = 1\n";
+  const fs::path c = s.write("collide.toml", two);
+  struct Gap {
+    const char* origin;
+    int code;
+    const char* cause;
+  };
+  for (const Gap& g : {Gap{"0.5", 3, "the influence matrix is singular (its LU has a zero pivot)"},
+                       Gap{"0.50001", 3, "the influence matrix's condition estimate grew from "},
+                       Gap{"0.501", 0, ""}}) {
+    const fs::path out = s.dir / (std::string("out") + g.origin);
+    const Result r = command(s, "run --quiet " + quote(c) + " --set 'frame.0.origin=[0, 0, " + g.origin + "]' --out " + quote(out));
+    ASSERT_EQ(r.code, g.code) << g.origin << ": " << r.err;
+    if (g.code == 0) continue;
+    EXPECT_HAS(r.err, std::string("simulation stopped at step 5: ") + g.cause);
+    EXPECT_HAS(r.err, "its most nearly dependent column is panel ");
+    EXPECT_HAS(r.err, "of surface 'upper'");
+    const std::vector<std::string> rows = fastwake_test::lines(slurp(out / "loads.csv"));
+    ASSERT_EQ(rows.size(), 6u) << "the header and steps 0 to 4";
+    EXPECT_EQ(rows.back().rfind("4,0.4,", 0), 0u) << rows.back();
+  }
 }
 
 // A wake that leaves the configuration by more than 10^6 of its size stops the run (exit code 3)
