@@ -15,6 +15,7 @@ option(FASTWAKE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FASTWAKE_BUILD_PYTHON "Build the Python module (pybind11, python3-dev, python3-numpy)" ON)
 option(FASTWAKE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make sanitize)" OFF)
 option(FASTWAKE_FUZZ "Build the libFuzzer targets of fuzz/ (clang; make fuzz)" OFF)
+option(FASTWAKE_TSAN "Build everything with ThreadSanitizer (clang and its OpenMP runtime; make tsan)" OFF)
 if(FASTWAKE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "FASTWAKE_FUZZ needs clang (libFuzzer): configure with the preset `fuzz`")
@@ -26,7 +27,23 @@ if(FASTWAKE_SANITIZE)
   # Every target, the tests' own code and mains included; any report stops the program (no recovery).
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(FASTWAKE_TSAN)
+  # clang's OpenMP runtime (libomp) tells ThreadSanitizer about its synchronisation through the
+  # OMPT tool libarcher (make tsan loads it); GCC's libgomp is not instrumented at all.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FASTWAKE_TSAN needs clang and libomp: configure with the preset `tsan`")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+# Instrumented builds: the sanitizers own malloc (tests that count allocations skip), tests are
+# listed when ctest runs, and the installed-library test is left out.
+if(FASTWAKE_SANITIZE OR FASTWAKE_TSAN)
+  set(FASTWAKE_INSTRUMENTED ON)
   add_compile_definitions(FASTWAKE_SANITIZE)
+else()
+  set(FASTWAKE_INSTRUMENTED OFF)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -42,7 +59,7 @@ find_package(Gmsh REQUIRED)  # cmake/FindGmsh.cmake: Debian's libgmsh-dev has no
 # Warnings are errors in FastWake's own targets only (never exported to users).
 add_library(fastwake_warnings INTERFACE)
 target_compile_options(fastwake_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
-if(FASTWAKE_FUZZ)
+if(FASTWAKE_FUZZ OR FASTWAKE_TSAN)
   # Under the sanitizers' instrumentation clang cannot vectorise the kernels' `omp simd` loops and
   # says so (-Wpass-failed): a note on speed, not on the code.
   target_compile_options(fastwake_warnings INTERFACE -Wno-pass-failed)

@@ -9,7 +9,7 @@ DEB_PACKAGES := cmake make g++ libeigen3-dev libtomlplusplus-dev libcli11-dev \
                 libnanoflann-dev libsuitesparse-dev libhdf5-dev libassimp-dev libgmsh-dev pybind11-dev python3-dev python3-numpy \
                 python3-h5py python3-matplotlib python3-vtk9
 
-.PHONY: all deps configure build run test sanitize fuzz bench clean
+.PHONY: all deps configure build run test sanitize tsan fuzz bench clean
 
 all: build
 
@@ -72,6 +72,25 @@ fuzz: deps
 	  rc=$$?; runs=$$(sed -n 's/^stat::number_of_executed_units: *//p' $(FUZZ_DIR)/fuzz_$$t.log); \
 	  echo "fuzz_$$t: $$runs executions ($(FUZZ_LIMIT)), exit $$rc"; \
 	  if [ $$rc -ne 0 ]; then tail -40 $(FUZZ_DIR)/fuzz_$$t.log; exit 1; fi; \
+	done
+
+# ThreadSanitizer on the tests that exercise FastWake's OpenMP code (CMake preset `tsan`, clang
+# and libomp, build/tsan/): the evaluators, the plans, the influence matrix and near field, whole
+# unsteady runs and the thread-count determinism runs, two threads each. libomp's OMPT tool
+# libarcher tells ThreadSanitizer about OpenMP's synchronisation; any report fails the target.
+TSAN_DIR   := build/tsan
+TSAN_TESTS := evaluator_test p2p_test treecode_test fmm_test plan_test linear_test closed_body_test unsteady_test reliability_test
+tsan: DEB_PACKAGES += clang libomp-dev libclang-rt-dev
+tsan: deps
+	cmake --preset tsan
+	cmake --build $(TSAN_DIR) -j $(JOBS) --target fastwake $(TSAN_TESTS)
+	@archer=$$(dirname $$(realpath $$(command -v clang)))/../lib/libarcher.so; \
+	test -f $$archer || { echo "tsan: libarcher.so not found beside clang (libomp-dev)"; exit 1; }; \
+	for t in $(TSAN_TESTS); do \
+	  OMP_TOOL_LIBRARIES=$$archer OMP_NUM_THREADS=2 TSAN_OPTIONS=halt_on_error=1:ignore_noninstrumented_modules=1 \
+	    $(TSAN_DIR)/tests/$$t > $(TSAN_DIR)/$$t.log 2>&1; rc=$$?; \
+	  echo "$$t: $$(grep -o '[0-9]* tests\? from [0-9]* test suites\? ran' $(TSAN_DIR)/$$t.log | head -1), exit $$rc"; \
+	  if [ $$rc -ne 0 ]; then tail -60 $(TSAN_DIR)/$$t.log; exit 1; fi; \
 	done
 
 bench: build

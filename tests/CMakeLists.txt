@@ -8,7 +8,7 @@ function(fastwake_add_test name)
     FASTWAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FASTWAKE_EXE="$<TARGET_FILE:fastwake>")
   add_dependencies(${name} fastwake)
-  if(FASTWAKE_SANITIZE)
+  if(FASTWAKE_INSTRUMENTED)
     # Listed when ctest runs, so that a sanitizer report at start-up is a failing test, not a build error.
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 900)
   else()
@@ -61,7 +61,7 @@ endif()
 
 # The installed library: examples/ built with find_package(FastWake) against `cmake --install`
 # (not under the sanitizers: the installed targets do not carry their link flags).
-if(NOT FASTWAKE_SANITIZE)
+if(NOT FASTWAKE_INSTRUMENTED)
 add_test(NAME install.examples
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
                  -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
