@@ -63,7 +63,7 @@ fuzz: DEB_PACKAGES += clang libomp-dev libclang-rt-dev
 fuzz: deps
 	cmake --preset fuzz
 	cmake --build $(FUZZ_DIR) -j $(JOBS)
-	@for t in case mesh polar guavlam; do \
+	@for t in case mesh polar guavlam study vtp; do \
 	  mkdir -p $(FUZZ_DIR)/corpus/$$t; \
 	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \

@@ -62,6 +62,7 @@
 
 #include "bench/cpu_time.hpp"
 #include "core/allocator.hpp"
+#include "core/vtp_reader.hpp"
 #include "fmm/evaluator.hpp"
 #include "fmm/fmm.hpp"
 #include "fmm/treecode.hpp"
@@ -164,53 +165,6 @@ Problem rings(long n) {
   return p;
 }
 
-// The values of the DataArray named `name` (or the first DataArray after `<Points>` when name is
-// empty) of a FastWake .vtp file, ASCII or appended raw (output.vtk_format).
-template <class T>
-std::vector<T> data_array(const std::string& xml, const std::string& name, const std::string& file) {
-  size_t at = name.empty() ? xml.find("<Points>") : xml.find("Name=\"" + name + "\"");
-  if (at != std::string::npos && name.empty()) at = xml.find("<DataArray", at);
-  const size_t tag_end = at == std::string::npos ? at : xml.find('>', at);
-  if (tag_end == std::string::npos)
-    throw std::runtime_error(file + ": no DataArray " + (name.empty() ? std::string("of Points") : name));
-  const size_t tag_begin = xml.rfind("<DataArray", tag_end);
-  const std::string tag = xml.substr(tag_begin, tag_end - tag_begin);
-  std::vector<T> v;
-  if (tag.find("format=\"appended\"") != std::string::npos) {
-    const size_t o = tag.find("offset=\"");
-    const size_t data = xml.find('_', xml.find("<AppendedData"));
-    if (o == std::string::npos || data == std::string::npos) throw std::runtime_error(file + ": appended array without its data");
-    const size_t start = data + 1 + std::stoul(tag.substr(o + 8));
-    uint64_t bytes = 0;
-    if (start + sizeof bytes > xml.size()) throw std::runtime_error(file + ": appended data cut short");
-    std::memcpy(&bytes, xml.data() + start, sizeof bytes);
-    const bool is_double = tag.find("Float64") != std::string::npos, is_int32 = tag.find("Int32") != std::string::npos;
-    const size_t width = is_int32 ? 4 : 8;
-    if (start + sizeof bytes + bytes > xml.size() || bytes % width != 0) throw std::runtime_error(file + ": appended data cut short");
-    for (size_t k = 0; k < bytes / width; ++k) {
-      const char* p = xml.data() + start + sizeof bytes + width * k;
-      if (is_double) {
-        double d;
-        std::memcpy(&d, p, 8);
-        v.push_back(static_cast<T>(d));
-      } else if (is_int32) {
-        int32_t i;
-        std::memcpy(&i, p, 4);
-        v.push_back(static_cast<T>(i));
-      } else {
-        int64_t i;
-        std::memcpy(&i, p, 8);
-        v.push_back(static_cast<T>(i));
-      }
-    }
-    return v;
-  }
-  const size_t end = xml.find("</DataArray>", tag_end);
-  std::istringstream in(xml.substr(tag_end + 1, end - tag_end - 1));
-  for (T x; in >> x;) v.push_back(x);
-  return v;
-}
-
 // A wake from FastWake's VTK output: each ring panel (a polygon with circulation G) contributes G
 // along its edges in its node order; edges shared by two panels are merged (Γ = G₁ − G₂), as the
 // solver's wake segments are. Targets = the points.
@@ -218,28 +172,20 @@ Problem vtp_wake(const std::vector<std::string>& files, double core_radius) {
   Problem p;
   std::vector<Vec3> nodes;
   for (const std::string& file : files) {
-    std::ifstream f(file);
-    if (!f) throw std::runtime_error(file + ": cannot read");
-    std::stringstream buf;
-    buf << f.rdbuf();
-    const std::string xml = buf.str();
-    const auto xyz = data_array<double>(xml, "", file);
-    const auto conn = data_array<long>(xml, "connectivity", file);
-    const auto offsets = data_array<long>(xml, "offsets", file);
-    const auto g = data_array<double>(xml, "G", file);
-    if (xyz.size() % 3 != 0 || g.size() != offsets.size() || (!offsets.empty() && offsets.back() != long(conn.size())))
-      throw std::runtime_error(file + ": inconsistent Points/connectivity/offsets/G arrays");
+    const VtpPolyData d = read_vtp(file, {"G"});
+    const std::vector<long>& conn = d.connectivity;
+    const std::vector<long>& offsets = d.offsets;
+    const Eigen::MatrixXd& g = d.cells.at("G");
     const long base = static_cast<long>(nodes.size());
-    for (size_t i = 0; i + 2 < xyz.size(); i += 3) nodes.emplace_back(xyz[i], xyz[i + 1], xyz[i + 2]);
+    for (Eigen::Index i = 0; i < d.points.cols(); ++i) nodes.emplace_back(d.points.col(i));
     std::map<std::pair<long, long>, double> edges;  // (lower node, higher node) → Γ from lower to higher
     long first = 0;
     for (size_t c = 0; c < offsets.size(); ++c) {
       const long last = offsets[c];
       for (long k = first; k < last; ++k) {
         const long a = conn[size_t(k)], b = conn[size_t(k + 1 < last ? k + 1 : first)];
-        if (a < 0 || b < 0 || a >= long(xyz.size() / 3) || b >= long(xyz.size() / 3))
-          throw std::runtime_error(file + ": connectivity refers to a missing point");
-        if (a != b) edges[{std::min(a, b), std::max(a, b)}] += a < b ? g[c] : -g[c];
+        const double gc = g(0, Eigen::Index(c));
+        if (a != b) edges[{std::min(a, b), std::max(a, b)}] += a < b ? gc : -gc;
       }
       first = last;
     }

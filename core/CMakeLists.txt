@@ -15,6 +15,7 @@ add_library(fastwake_core
   kinematics.cpp
   case.cpp
   writers.cpp
+  vtp_reader.cpp
   polar.cpp
   sections.cpp
 )

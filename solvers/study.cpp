@@ -38,6 +38,15 @@ std::vector<std::string> StudySpec::sets_of(const StudyMember& m, const std::vec
 
 namespace {
 
+// The most members the product of a study's axes may make (docs/study.md).
+constexpr long kMaxStudyMembers = 10000;
+
+std::string format_count(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, n < 1e9 ? "%.0f" : "%.3g", n);
+  return buf;
+}
+
 /// Error reporting for the study file: "study.toml:12: key 'axis[0].name': …".
 struct StudyReader {
   std::string file;
@@ -209,6 +218,12 @@ StudySpec read_study(const fs::path& file, const std::vector<std::string>& extra
       s.members.push_back(make_member(idx));
     }
   } else {
+    // Every member is validated (and would be run): a few axes of a few values multiply fast.
+    double product = 1;
+    for (const StudyAxis& a : s.axes) product *= static_cast<double>(a.values.size());
+    if (product > kMaxStudyMembers)
+      r.fail(st, "study.axis", "the axes make " + format_count(product) + " members, more than " +
+                                   std::to_string(kMaxStudyMembers) + "; split the study, or list the members to run in study.members");
     std::vector<size_t> idx(s.axes.size(), 0);
     while (true) {
       s.members.push_back(make_member(idx));

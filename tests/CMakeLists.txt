@@ -18,6 +18,7 @@ endfunction()
 
 fastwake_add_test(vortex_test)
 fastwake_add_test(geometry_test)
+fastwake_add_test(vtp_test)
 fastwake_add_test(evaluator_test)
 fastwake_add_test(p2p_test)
 fastwake_add_test(loads_test)

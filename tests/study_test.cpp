@@ -152,6 +152,16 @@ TEST_F(Study, AFailingMemberIsReportedAndTheOthersStillRun) {
   EXPECT_EQ(ok, 3);
 }
 
+/// `axes` axes a0, a1, … of `values` labelled values each (setting nothing).
+std::string many_axes(int axes, int values) {
+  std::string t;
+  for (int a = 0; a < axes; ++a) {
+    t += "[[axis]]\nname = \"a" + std::to_string(a) + "\"\n";
+    for (int v = 0; v < values; ++v) t += "[[axis.value]]\nlabel = \"" + std::to_string(v) + "\"\nset = []\n";
+  }
+  return t;
+}
+
 TEST_F(Study, BadStudyFilesAreRejectedBeforeAnythingRuns) {
   struct Bad {
     std::string text, message;
@@ -166,6 +176,8 @@ TEST_F(Study, BadStudyFilesAreRejectedBeforeAnythingRuns) {
        "member a=1: --set surface[0].span=-1: key 'surface[0].span'"},
       {kAxes + "[[plot]]\nx = \"beta\"\ny = \"total.CFz\"\n", "key 'plot[0].x': no axis 'beta'"},
       {"outputs = [\"total.CL\"]\n" + kAxes, "key 'study.outputs': no output 'total.CL'"},
+      // Five axes of 10 values: 10^5 members from a few lines (each would be validated, then run).
+      {many_axes(5, 10), "key 'study.axis': the axes make 100000 members, more than 10000; split the study"},
   };
   for (const Bad& b : bad) {
     const Result r = fastwake("study " + quote(study(b.text)) + " --out " + quote(dir_ / "out"));
