@@ -102,6 +102,17 @@ int fastwake_main(int argc, char** argv) {
   study->add_option("--set", sets, "override a case key in every member: --set key.path=value (repeatable)")->take_all();
   study->add_flag("--force", force, "rerun members that finished before (default: keep them)");
   study->add_flag("--quiet,-q", quiet, "print only errors");
+  long study_member = -1;
+  bool study_collect = false, study_slurm = false;
+  CLI::Option* member_opt =
+      study->add_option("--member", study_member, "run only member K (0-based, as a job-array task), write no table")
+          ->check(CLI::NonNegativeNumber);
+  CLI::Option* collect_opt =
+      study->add_flag("--collect", study_collect, "run nothing: write the table from what the members' folders hold");
+  CLI::Option* slurm_opt = study->add_flag(
+      "--emit-slurm", study_slurm, "write a Slurm job array (study.slurm), its table job (collect.slurm) and submit.sh; run nothing");
+  member_opt->excludes(collect_opt)->excludes(slurm_opt);
+  collect_opt->excludes(slurm_opt);
 
   std::string plot_dir, plot_x, plot_y, plot_lines, plot_per, plot_out;
   CLI::App* plot = app.add_subcommand("plot", "plot a run's loads and spanwise loads, or a column of a study's table (PNG)");
@@ -176,6 +187,14 @@ int fastwake_main(int argc, char** argv) {
       o.force = force;
       o.quiet = quiet;
       o.sets = sets;
+      o.member = study_member;
+      o.collect = study_collect;
+      if (study_slurm) {
+        const std::filesystem::path dir = emit_slurm(s, o);
+        std::cout << "wrote " << (dir / "study.slurm").string() << " (" << s.members.size() << " array tasks), collect.slurm and submit.sh\n"
+                  << "submit with: bash " << (dir / "submit.sh").string() << "\n";
+        return 0;
+      }
       return run_study(s, o) == 0 ? 0 : 1;
     }
     if (check->parsed() && is_study_file(case_file)) {

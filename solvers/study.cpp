@@ -312,6 +312,10 @@ std::string describe_study(const StudySpec& s) {
   for (const std::string& o : s.outputs) os << " " << o;
   os << "\n";
   for (const StudyPlot& p : s.plots) os << "  plot " << p.file << ": " << p.y << (p.per.empty() ? "" : " per " + p.per) << " against " << p.x << (p.lines.empty() ? "" : ", one line per " + p.lines) << "\n";
+  // The indices `--member K` (a job-array task) takes.
+  const size_t shown = std::min<size_t>(s.members.size(), 20);
+  for (size_t m = 0; m < shown; ++m) os << "  member " << m << ": " << s.members[m].label << "\n";
+  if (shown < s.members.size()) os << "  … members " << shown << " to " << s.members.size() - 1 << " in the same order\n";
   return os.str();
 }
 
@@ -466,13 +470,92 @@ pid_t start_member(const StudySpec& s, const StudyMember& m, const fs::path& dir
 
 }  // namespace
 
-int run_study(const StudySpec& s, const StudyOptions& opt) {
-  const fs::path dir = opt.out_dir.empty() ? fs::path("results") / s.name : opt.out_dir;
-  fs::create_directories(dir);
+namespace {
+
+fs::path study_dir(const StudySpec& s, const StudyOptions& opt) {
+  return opt.out_dir.empty() ? fs::path("results") / s.name : opt.out_dir;
+}
+
+int member_threads(const StudyOptions& opt, int jobs) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int jobs = std::max(1, std::min<int>(opt.jobs, static_cast<int>(s.members.size())));
-  const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / jobs);
+  return opt.threads > 0 ? opt.threads : std::max(1, cores / jobs);
+}
+
+// The row of a member whose run failed or never finished.
+MemberResult failed_member(const fs::path& md, const std::string& why) {
+  MemberResult r;
+  r.status = "failed";
+  const fs::path log = md / "run.log";
+  r.message = why;
+  if (fs::exists(log)) r.message += ": " + last_line(log) + " (" + log.string() + ")";
+  return r;
+}
+
+// study.csv, study.md and the plots; the number of failed members.
+int tabulate(const StudySpec& s, const std::vector<MemberResult>& results, const fs::path& dir, const StudyOptions& opt) {
   const size_t n = s.members.size();
+  write_tables(s, results, dir);
+  const int failed = static_cast<int>(std::count_if(results.begin(), results.end(), [](const MemberResult& r) { return r.status != "ok"; }));
+  if (!opt.quiet) std::cerr << "fastwake study " << s.name << ": wrote " << (dir / "study.csv").string() << " and study.md\n";
+  for (const StudyPlot& p : s.plots) {
+    std::vector<std::string> args{"study", (dir / "study.csv").string(), "--x", p.x, "--y", p.y, "--out", (dir / p.file).string()};
+    if (!p.lines.empty()) args.insert(args.end(), {"--lines", p.lines});
+    if (!p.per.empty()) args.insert(args.end(), {"--per", p.per});
+    if (!p.title.empty()) args.insert(args.end(), {"--title", p.title});
+    if (run_plot_script(args) != 0) std::cerr << "fastwake study " << s.name << ": warning: plot " << p.file << " was not written\n";
+  }
+  if (failed > 0 && !opt.quiet) std::cerr << "fastwake study " << s.name << ": " << failed << " of " << n << " members failed\n";
+  return failed;
+}
+
+// One member, as a job-array task: run unless done, wait; 0 when it has its summary.json.
+int run_one_member(const StudySpec& s, const StudyOptions& opt, const fs::path& dir) {
+  const size_t n = s.members.size();
+  if (opt.member < 0 || static_cast<size_t>(opt.member) >= n)
+    throw InputError(s.file.string() + ": --member " + std::to_string(opt.member) + ": the study has members 0 to " +
+                     std::to_string(n - 1));
+  const StudyMember& m = s.members[static_cast<size_t>(opt.member)];
+  const fs::path md = dir / m.folder;
+  if (!opt.force && fs::exists(md / "summary.json")) {
+    if (!opt.quiet) std::cerr << "fastwake study " << s.name << ": " << m.label << " done earlier (kept; --force reruns)\n";
+    return 0;
+  }
+  std::error_code ec;
+  fs::remove(md / "summary.json", ec);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = start_member(s, m, md, opt, member_threads(opt, 1));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const bool ok = code == 0 && fs::exists(md / "summary.json");
+  if (!opt.quiet) {
+    char wall[32];
+    std::snprintf(wall, sizeof wall, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::cerr << "fastwake study " << s.name << ": member " << opt.member << " (" << m.label << ") "
+              << (ok ? std::string("ok, ") + wall : "FAILED: exit code " + std::to_string(code) + ": " + last_line(md / "run.log")) << "\n";
+  }
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+int run_study(const StudySpec& s, const StudyOptions& opt) {
+  const fs::path dir = study_dir(s, opt);
+  fs::create_directories(dir);
+  if (opt.member >= 0) return run_one_member(s, opt, dir);
+  const size_t n = s.members.size();
+  if (opt.collect) {
+    std::vector<MemberResult> results(n);
+    for (size_t m = 0; m < n; ++m) {
+      const fs::path md = dir / s.members[m].folder;
+      results[m] = fs::exists(md / "summary.json") ? read_member(md, s.outputs)
+                                                   : failed_member(md, "not run or not finished (no summary.json)");
+    }
+    return tabulate(s, results, dir, opt);
+  }
+  const int jobs = std::max(1, std::min<int>(opt.jobs, static_cast<int>(n)));
+  const int threads = member_threads(opt, jobs);
   std::vector<MemberResult> results(n);
   std::vector<size_t> todo;
   size_t done = 0;
@@ -520,25 +603,63 @@ int run_study(const StudySpec& s, const StudyOptions& opt) {
     if (code == 0 && fs::exists(md / "summary.json")) {
       results[m] = read_member(md, s.outputs);
     } else {
-      results[m].status = "failed";
+      results[m] = failed_member(md, "exit code " + std::to_string(code));
       results[m].wall_time_s = wall;
-      results[m].message = "exit code " + std::to_string(code) + ": " + last_line(md / "run.log") + " (" +
-                           (md / "run.log").string() + ")";
     }
     report(m, results[m].status == "ok" ? "ok" : "FAILED");
   }
-  write_tables(s, results, dir);
-  const int failed = static_cast<int>(std::count_if(results.begin(), results.end(), [](const MemberResult& r) { return r.status != "ok"; }));
-  if (!opt.quiet) std::cerr << "fastwake study " << s.name << ": wrote " << (dir / "study.csv").string() << " and study.md\n";
-  for (const StudyPlot& p : s.plots) {
-    std::vector<std::string> args{"study", (dir / "study.csv").string(), "--x", p.x, "--y", p.y, "--out", (dir / p.file).string()};
-    if (!p.lines.empty()) args.insert(args.end(), {"--lines", p.lines});
-    if (!p.per.empty()) args.insert(args.end(), {"--per", p.per});
-    if (!p.title.empty()) args.insert(args.end(), {"--title", p.title});
-    if (run_plot_script(args) != 0) std::cerr << "fastwake study " << s.name << ": warning: plot " << p.file << " was not written\n";
-  }
-  if (failed > 0 && !opt.quiet) std::cerr << "fastwake study " << s.name << ": " << failed << " of " << n << " members failed\n";
-  return failed;
+  return tabulate(s, results, dir, opt);
+}
+
+fs::path emit_slurm(const StudySpec& s, const StudyOptions& opt) {
+  const fs::path dir = fs::absolute(study_dir(s, opt));
+  fs::create_directories(dir);
+  const int threads = opt.threads > 0 ? opt.threads : 1;
+  auto quoted = [](const std::string& a) {
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  std::string command = quoted(self_exe().string()) + " study " + quoted(fs::absolute(s.file).string()) + " --out " +
+                        quoted(dir.string()) + " --threads " + std::to_string(threads) + " --quiet";
+  for (const std::string& set : opt.sets) command += " --set " + quoted(set);
+  if (opt.force) command += " --force";
+  const size_t n = s.members.size();
+  std::ostringstream array;
+  array << "#!/bin/bash\n"
+        << "# FastWake study '" << s.name << "': one job-array task per member (" << n << " members), each a\n"
+        << "# `fastwake run` in its own folder under " << dir.string() << ".\n"
+        << "# Submit with submit.sh (this, then collect.slurm for the table); add your site's\n"
+        << "# #SBATCH lines (partition, account, time) below.\n"
+        << "#SBATCH --job-name=" << s.name << "\n"
+        << "#SBATCH --array=0-" << n - 1;
+  if (opt.jobs > 1) array << "%" << opt.jobs;  // at most --jobs tasks at a time
+  array << "\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=" << threads << "\n"
+        << "#SBATCH --output=" << (dir / "slurm-%A_%a.out").string() << "\n"
+        << "set -euo pipefail\n"
+        << "exec " << command << " --member \"${SLURM_ARRAY_TASK_ID:?not a job-array task}\"\n";
+  std::ostringstream collect;
+  collect << "#!/bin/bash\n"
+          << "# FastWake study '" << s.name << "': study.csv, study.md and the plots from what the array's tasks left\n"
+          << "# (a member without summary.json is a failed row). submit.sh runs it after the array.\n"
+          << "#SBATCH --job-name=" << s.name << "-collect\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+          << "#SBATCH --output=" << (dir / "slurm-collect-%j.out").string() << "\n"
+          << "set -euo pipefail\n"
+          << "exec " << command << " --collect\n";
+  std::ostringstream submit;
+  submit << "#!/bin/bash\n"
+         << "# Submits the study's job array, then the table after every task has ended (ok or not).\n"
+         << "set -euo pipefail\n"
+         << "cd " << quoted(dir.string()) << "\n"
+         << "array=$(sbatch --parsable study.slurm)\n"
+         << "collect=$(sbatch --parsable --dependency=afterany:${array%%;*} collect.slurm)\n"
+         << "echo \"study " << s.name << ": job array ${array%%;*} (" << n << " members), table job ${collect%%;*}\"\n";
+  write_file_atomic(dir / "study.slurm", array.str());
+  write_file_atomic(dir / "collect.slurm", collect.str());
+  write_file_atomic(dir / "submit.sh", submit.str());
+  for (const char* f : {"study.slurm", "collect.slurm", "submit.sh"})
+    fs::permissions(dir / f, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  return dir;
 }
 
 fs::path plot_script() {

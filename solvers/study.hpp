@@ -63,11 +63,21 @@ struct StudyOptions {
   bool force = false;             ///< rerun members that have a summary.json
   bool quiet = false;
   std::vector<std::string> sets;  ///< applied to every member
+  long member = -1;               ///< >= 0: run only this member (0-based; a job-array task), write no table
+  bool collect = false;           ///< run nothing: tabulate what the members' folders hold
 };
 
 /// Runs the members that are not done, writes study.csv and study.md and the plots. Returns the
-/// number of failed members (their rows say why).
+/// number of failed members (their rows say why). With opt.member, runs that one member only (unless
+/// it is done) and returns 1 if it failed; with opt.collect, runs nothing and tabulates the members'
+/// folders (a member without summary.json is a failed row).
 int run_study(const StudySpec& s, const StudyOptions& opt);
+
+/// The Slurm scripts of a study (docs/study.md, "On a cluster"), written to its output folder:
+/// study.slurm (a job array, task k running member k with `--member k`), collect.slurm (the table,
+/// from what the tasks left) and submit.sh (submits the array, then collect.slurm after it).
+/// Returns the folder. Absolute paths: the scripts run where the study was emitted.
+std::filesystem::path emit_slurm(const StudySpec& s, const StudyOptions& opt);
 
 /// The plotting script (fastwake_plot.py) beside the executable or in ../share/fastwake; empty if
 /// neither exists.

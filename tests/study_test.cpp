@@ -187,6 +187,55 @@ TEST_F(Study, BadStudyFilesAreRejectedBeforeAnythingRuns) {
   }
 }
 
+// On a cluster: --emit-slurm writes a job array whose task k runs member k (--member k) and a
+// table job (--collect). Run here with bash as Slurm would run them (SLURM_ARRAY_TASK_ID set per
+// task), they give the local --jobs 2 run's table, wall times aside. A task that is never run is
+// a failed row of the collected table; --member beyond the study is an input error.
+TEST_F(Study, ASlurmJobArrayGivesTheLocalRunsTable) {
+  const fs::path s = study("outputs = [\"total.CFz\", \"wing.CFx\"]\n" + kAxes);
+  ASSERT_EQ(fastwake("study " + quote(s) + " --jobs 2 --out " + quote(dir_ / "out")).code, 0);
+  const fs::path cluster = dir_ / "cluster";
+  Result r = fastwake("study " + quote(s) + " --emit-slurm --jobs 2 --threads 1 --out " + quote(cluster));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_HAS(r.out, "study.slurm (4 array tasks)");
+  const std::string array = slurp(cluster / "study.slurm");
+  EXPECT_HAS(array, "#SBATCH --array=0-3%2\n");
+  EXPECT_HAS(array, "#SBATCH --cpus-per-task=1\n");
+  EXPECT_HAS(array, "--member \"${SLURM_ARRAY_TASK_ID");
+  EXPECT_HAS(slurp(cluster / "submit.sh"), "sbatch --parsable --dependency=afterany:");
+  EXPECT_FALSE(fs::exists(cluster / "alpha-3_panels-coarse")) << "--emit-slurm runs nothing";
+  auto task = [&](int k) {
+    return run_command("SLURM_ARRAY_TASK_ID=" + std::to_string(k) + " bash " + quote(cluster / "study.slurm"), dir_ / "t.out",
+                       dir_ / "t.err");
+  };
+  for (int k : {0, 1, 3}) ASSERT_EQ(task(k).code, 0) << k;
+  // Task 2 has not run yet: the table says so.
+  ASSERT_EQ(run_command("bash " + quote(cluster / "collect.slurm"), dir_ / "c.out", dir_ / "c.err").code, 1);
+  std::vector<std::vector<std::string>> partial;
+  for (const std::string& l : lines(slurp(cluster / "study.csv"))) partial.push_back(split(l));
+  ASSERT_EQ(partial.size(), 5u);
+  EXPECT_EQ(partial[3][3], "failed");
+  EXPECT_HAS(partial[3].back(), "not run or not finished (no summary.json)");
+  ASSERT_EQ(task(2).code, 0);
+  ASSERT_EQ(run_command("bash " + quote(cluster / "collect.slurm"), dir_ / "c.out", dir_ / "c.err").code, 0);
+  std::vector<std::vector<std::string>> slurm;
+  for (const std::string& l : lines(slurp(cluster / "study.csv"))) slurm.push_back(split(l));
+  const auto local = table();
+  ASSERT_EQ(slurm.size(), local.size());
+  for (size_t i = 0; i < local.size(); ++i) {
+    ASSERT_EQ(slurm[i].size(), local[i].size());
+    for (size_t c = 0; c < local[i].size(); ++c) {
+      if (c == 4) continue;  // wall_time_s
+      EXPECT_EQ(slurm[i][c], local[i][c]) << "row " << i << ", column " << local[0][c];
+    }
+  }
+  r = fastwake("study " + quote(s) + " --member 4 --out " + quote(cluster));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_HAS(r.err, "--member 4: the study has members 0 to 3");
+  r = fastwake("check " + quote(s));
+  EXPECT_HAS(r.out, "  member 2: alpha=6 panels=coarse\n");
+}
+
 TEST_F(Study, PlotWritesTheLoadHistoriesOfARun) {
   ASSERT_EQ(fastwake("run " + quote(dir_ / "base.toml") + " --quiet --out " + quote(dir_ / "run")).code, 0);
   const Result r = fastwake("plot " + quote(dir_ / "run"));
