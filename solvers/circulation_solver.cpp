@@ -108,7 +108,9 @@ void CirculationSolver::solve_gmres(LinearOperator& product, const NearFieldFact
   GaugedOperator gauged(product, closed_);
   GaugedPreconditioner pre(near_field_.get(), closed_, areas_);
   const Gmres::Result r = gmres_->solve(gauged, &pre, rhs, x, g.tolerance, g.max_iterations);
-  if (r.stagnated) {
+  // A stall just above the tolerance is the rounding floor of an ill-conditioned system (a warning,
+  // as any missed tolerance); two orders of magnitude above it, the solution is not one.
+  if (r.stagnated && r.residual > 100 * g.tolerance) {
     Eigen::Index worst = 0;
     gmres_->residual().cwiseAbs().maxCoeff(&worst);
     char buf[200];
@@ -117,7 +119,7 @@ void CirculationSolver::solve_gmres(LinearOperator& product, const NearFieldFact
     std::string cause = buf;
     cause += "a whole restart cycle of ";
     cause += std::to_string(g.restart);
-    cause += " made no progress; the largest residual is at ";
+    cause += " made no progress, more than 100 times the tolerance; the largest residual is at ";
     cause += name_ring(static_cast<int>(worst));
     cause += " (raise solver.gmres.restart, or use solver.linear = \"lu\" to see the matrix's condition)";
     throw NumericalFault(step, cause);

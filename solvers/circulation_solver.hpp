@@ -38,7 +38,8 @@ class CirculationSolver {
   /// unused by lu). Throws NumericalFault(step), naming the ring where it is, when
   ///   - the LU's condition estimate is above 1e12 (singular to working precision), or grew by
   ///     more than 1e6 since the first factorisation (bodies in relative motion only);
-  ///   - GMRES stagnates above its tolerance (a whole restart cycle without progress);
+  ///   - GMRES stagnates (a whole restart cycle without progress) more than 100 times above its
+  ///     tolerance (closer, it is a missed tolerance: counted in the summary, not a fault);
   ///   - the solution is not finite.
   void solve(LinearOperator* product, const NearFieldFactory& near_field, const Eigen::VectorXd& rhs,
              Eigen::VectorXd& x, int step);

@@ -191,6 +191,23 @@ TEST(Faults, NearlyCoincidentSurfacesStopAtStepZeroWithExitThree) {
   EXPECT_HAS(slurp(s.dir / "out" / "loads.csv"), "step,time,CFx");
 }
 
+// The same plates solved by GMRES (no preconditioner, restarts of 5) to 1e-10: the residual stalls
+// at the system's rounding floor, 2.9e-8, more than 100 times the tolerance, and the run stops
+// (exit code 3) naming the ring with the largest residual. At 1e-8 the plates 10^-2 apart converge.
+TEST(Faults, AStagnatingGmresStopsTheRun) {
+  fastwake_test::ScratchCase s("faults_gmres");
+  const fs::path c = s.write("twin.toml", unsteady_plates("0.25", 4, "[1, 0, 0]", {"a", "b"}));
+  const std::string gmres = " --set solver.linear=\"gmres\" --set solver.gmres.restart=5 --set solver.gmres.preconditioner=\"none\"";
+  Result r = command(s, "run --quiet " + quote(c) + " --set 'surface.1.origin=[0, 0, 1e-7]'" + gmres +
+                            " --set solver.gmres.tolerance=1e-10 --out " + quote(s.dir / "out"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_HAS(r.err, "simulation stopped at step 0: GMRES stagnated at relative residual ");
+  EXPECT_HAS(r.err, "(tolerance 1e-10): a whole restart cycle of 5 made no progress, more than 100 times the tolerance; "
+                    "the largest residual is at panel ");
+  r = command(s, "run --quiet " + quote(c) + " --set 'surface.1.origin=[0, 0, 1e-2]'" + gmres + " --out " + quote(s.dir / "apart"));
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
 // A plate falling onto another (a frame moving at -1 in z, dt 0.1) closes the gap to `gap` at
 // step 5: the influence matrix is refactorised every step (relative motion) and the condition
 // watch stops the run there (exit code 3) naming the step, the estimate and a ring of the moving
