@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "core/point_search.hpp"
@@ -32,16 +33,29 @@ std::vector<Triangle> triangles(const Mesh& m) {
   return t;
 }
 
-double orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) { return (b - a).cross(c - a).dot(d - a); }
+// Barycentric coordinates of x (in the plane of abc, or its projection there) in triangle abc.
+Vec3 barycentric(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e0 = b - a, e1 = c - a, d = x - a;
+  const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = d.dot(e0), d21 = d.dot(e1);
+  const double den = d00 * d11 - d01 * d01;
+  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+  return Vec3(1 - v - w, v, w);
+}
 
-// The segment pq passes from one side of triangle abc's plane strictly to the other, through the
-// closed triangle (its edges included: a crossing exactly on the diagonal of a quadrilateral panel
-// counts). An end point on the plane is touching, not crossing.
+// The segment pq passes from one side of triangle abc's plane to the other, both end points
+// further from it than 1e-9 of the longer of the segment and the triangle's longest edge (nodes
+// of a flat, tilted surface are coplanar only to rounding: that is touching), and the crossing
+// point lies in the closed triangle (its edges included: a crossing exactly on the diagonal of a
+// quadrilateral panel counts).
 bool segment_crosses(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double sp = orient(a, b, c, p), sq = orient(a, b, c, q);
-  if (!((sp > 0 && sq < 0) || (sp < 0 && sq > 0))) return false;
-  const double s1 = orient(p, q, a, b), s2 = orient(p, q, b, c), s3 = orient(p, q, c, a);
-  return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+  const Vec3 n = (b - a).cross(c - a);
+  const double nn = n.norm();
+  if (!(nn > 0)) return false;
+  const double size = std::max({(q - p).norm(), (b - a).norm(), (c - b).norm(), (a - c).norm()});
+  const double sp = n.dot(p - a) / nn, sq = n.dot(q - a) / nn, touch = 1e-9 * size;  // signed distances
+  if (!((sp > touch && sq < -touch) || (sp < -touch && sq > touch))) return false;
+  const Vec3 x = p + sp / (sp - sq) * (q - p);
+  return (barycentric(x, a, b, c).array() >= -1e-9).all();
 }
 
 bool triangles_cross(const Points& x, const Triangle& s, const Triangle& t) {
@@ -59,27 +73,6 @@ bool share_node(const Mesh& m, int p, int q) {
     for (int j = 0; j < 4; ++j)
       if (m.panels(i, p) == m.panels(j, q)) return true;
   return false;
-}
-
-// Closest distance from x to triangle abc (the closest-point regions of the triangle).
-double distance_to_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ax = x - a;
-  const double d1 = ab.dot(ax), d2 = ac.dot(ax);
-  if (d1 <= 0 && d2 <= 0) return ax.norm();
-  const Vec3 bx = x - b;
-  const double d3 = ab.dot(bx), d4 = ac.dot(bx);
-  if (d3 >= 0 && d4 <= d3) return bx.norm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (x - (a + d1 / (d1 - d3) * ab)).norm();
-  const Vec3 cx = x - c;
-  const double d5 = ab.dot(cx), d6 = ac.dot(cx);
-  if (d6 >= 0 && d5 <= d6) return cx.norm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (x - (a + d2 / (d2 - d6) * ac)).norm();
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return (x - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
-  const double den = 1 / (va + vb + vc);
-  return (x - (a + ab * (vb * den) + ac * (vc * den))).norm();
 }
 
 }  // namespace
@@ -131,24 +124,52 @@ double winding_number(const Mesh& m, const Vec3& x) { return winding_number(tria
 std::vector<std::pair<int, int>> panels_on_mesh(const Mesh& queries, const Mesh& m, double tolerance) {
   std::vector<std::pair<int, int>> found;
   if (queries.num_panels() == 0 || m.num_panels() == 0) return found;
-  const std::vector<Triangle> tri = triangles(m);
-  Points centres(3, static_cast<Eigen::Index>(tri.size()));
-  double reach = 0;  // the largest distance from a triangle's centre to its corners
-  for (size_t k = 0; k < tri.size(); ++k) {
-    const Vec3 c = (m.nodes.col(tri[k].v[0]) + m.nodes.col(tri[k].v[1]) + m.nodes.col(tri[k].v[2])) / 3;
-    centres.col(static_cast<Eigen::Index>(k)) = c;
-    for (int v : tri[k].v) reach = std::max(reach, (m.nodes.col(v) - c).norm());
+  const PanelGeometry mg = panel_geometry(m.nodes, m.panels), qg = panel_geometry(queries.nodes, queries.panels);
+  // The panels of m in classes of their reach (the largest distance from their centroid to a
+  // corner, within a factor of 2), each class searched with its own radius: one large panel does
+  // not make every query look at every panel.
+  std::map<int, std::vector<int>> classes;
+  std::vector<double> reach(static_cast<size_t>(m.num_panels()), 0.0);
+  for (int p = 0; p < m.num_panels(); ++p) {
+    for (int k = 0; k < 4; ++k) reach[static_cast<size_t>(p)] = std::max(reach[static_cast<size_t>(p)], (m.nodes.col(m.panels(k, p)) - mg.centroids.col(p)).norm());
+    classes[std::ilogb(std::max(reach[static_cast<size_t>(p)], 1e-300))].push_back(p);
   }
-  const Points q = panel_geometry(queries.nodes, queries.panels).centroids;
-  const NeighbourLists near = radius_neighbours(centres, q, reach + tolerance);
-  for (int i = 0; i < queries.num_panels(); ++i)
-    for (int k = near.offset[static_cast<size_t>(i)]; k < near.offset[static_cast<size_t>(i) + 1]; ++k) {
-      const Triangle& t = tri[static_cast<size_t>(near.index[static_cast<size_t>(k)])];
-      if (distance_to_triangle(q.col(i), m.nodes.col(t.v[0]), m.nodes.col(t.v[1]), m.nodes.col(t.v[2])) <= tolerance) {
-        found.emplace_back(i, t.panel);
-        break;
+  // x on panel p: near its plane, parallel to it, and inside its outline by 10^-6 of its size (a
+  // panel whose centre is on another surface's edge, as an end plate's on a wing tip, touches it).
+  auto on_panel = [&](const Vec3& x, const Vec3& nq, int p) {
+    const Vec3 n = mg.normals.col(p);
+    if (!(std::abs(n.dot(x - Vec3(mg.centroids.col(p)))) <= tolerance) || !(std::abs(n.dot(nq)) >= 0.999)) return false;
+    const double margin = 1e-6 * reach[static_cast<size_t>(p)];
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = m.nodes.col(m.panels(k, p)), b = m.nodes.col(m.panels((k + 1) % 4, p));
+      const double len = (b - a).norm();
+      if (len == 0) continue;  // a triangle's repeated node
+      if (!((b - a).cross(x - a).dot(n) / len >= margin)) return false;
+    }
+    return true;
+  };
+  std::vector<int> first(static_cast<size_t>(queries.num_panels()), -1);
+  for (const auto& [level, members] : classes) {
+    Points centres(3, static_cast<Eigen::Index>(members.size()));
+    double radius = 0;
+    for (size_t j = 0; j < members.size(); ++j) {
+      centres.col(static_cast<Eigen::Index>(j)) = mg.centroids.col(members[j]);
+      radius = std::max(radius, reach[static_cast<size_t>(members[j])]);
+    }
+    const NeighbourLists near = radius_neighbours(centres, qg.centroids, radius + tolerance);
+    for (int i = 0; i < queries.num_panels(); ++i) {
+      if (first[static_cast<size_t>(i)] >= 0) continue;
+      for (int k = near.offset[static_cast<size_t>(i)]; k < near.offset[static_cast<size_t>(i) + 1]; ++k) {
+        const int p = members[static_cast<size_t>(near.index[static_cast<size_t>(k)])];
+        if (on_panel(qg.centroids.col(i), qg.normals.col(i), p)) {
+          first[static_cast<size_t>(i)] = p;
+          break;
+        }
       }
     }
+  }
+  for (int i = 0; i < queries.num_panels(); ++i)
+    if (first[static_cast<size_t>(i)] >= 0) found.emplace_back(i, first[static_cast<size_t>(i)]);
   return found;
 }
 

@@ -12,16 +12,20 @@
 namespace fastwake {
 
 /// Two panels of `m` (0-based) that share no node and whose triangles cross, if there are any:
-/// an edge of one passes from one side of the other to the other side through it. Panels that only
-/// touch (an end point on the other's plane), and coplanar overlaps, are not reported.
+/// an edge of one passes from one side of the other to the other side through it, its end points
+/// further than 1e-9 of the triangles' size from that side's plane. Panels that only touch, nearly
+/// coplanar ones (a flat surface's nodes are coplanar to rounding) and coplanar overlaps are not
+/// reported.
 std::optional<std::pair<int, int>> find_self_intersection(const Mesh& m);
 
 /// Generalised winding number of the closed mesh `m` about x: the panels' solid angles seen from x
 /// over 4π, ±1 inside (the sign of the orientation), 0 outside.
 double winding_number(const Mesh& m, const Vec3& x);
 
-/// The panels of `queries` whose centroid lies within `tolerance` of a panel of `m`: pairs
-/// (query panel, panel of m), the first found for each query panel.
+/// The panels of `queries` that lie on a panel of `m`: their centroid within `tolerance` of its
+/// plane and inside its outline (by 10⁻⁶ of its size: a centroid on its edge only touches; a
+/// convex outline is assumed), their normals parallel (|cos| ≥ 0.999). Pairs (query panel, panel
+/// of m), one for each such query panel.
 std::vector<std::pair<int, int>> panels_on_mesh(const Mesh& queries, const Mesh& m, double tolerance);
 
 /// The panels of `queries` whose centroid lies inside the closed mesh `body`.

@@ -2,7 +2,6 @@
 
 #include <charconv>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -87,13 +86,18 @@ struct Reader {
       const size_t end = xml.find("</DataArray>", tag_end);
       if (end == std::string::npos) fail(label + " has no </DataArray>");
       const std::string text = xml.substr(tag_end + 1, end - tag_end - 1);
-      const char* p = text.c_str();
+      const char *p = text.data(), *stop_at = text.data() + text.size();
       while (true) {
-        while (*p == ' ' || *p == '\n' || *p == '\t' || *p == '\r') ++p;
-        if (!*p) break;
-        char* next = nullptr;
-        const double x = std::strtod(p, &next);  // nan and inf too, as the writer prints them
-        if (next == p) fail(label + ": '" + std::string(p, std::strcspn(p, " \n\t\r")) + "' is not a number");
+        while (p < stop_at && (*p == ' ' || *p == '\n' || *p == '\t' || *p == '\r')) ++p;
+        if (p == stop_at) break;
+        double x = 0;
+        // Locale-free, and nan and inf too, as the writer prints them.
+        const auto [next, ec] = std::from_chars(p, stop_at, x);
+        if (ec != std::errc() || (next < stop_at && !std::strchr(" \n\t\r", *next))) {
+          const char* stop = p;
+          while (stop < stop_at && !std::strchr(" \n\t\r", *stop)) ++stop;
+          fail(label + ": '" + std::string(p, stop) + "' is not a number");
+        }
         v.push_back(x);
         p = next;
       }

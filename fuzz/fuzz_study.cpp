@@ -14,7 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   (void)base;
   const auto file = fastwake_fuzz::put("study.toml", data, size);
   try {
-    const fastwake::StudySpec s = fastwake::read_study(file);
+    // Every member under a 256 MiB limit, as fuzz_case's cases (the machine's memory otherwise).
+    const fastwake::StudySpec s = fastwake::read_study(file, {"simulation.max_memory=\"256 MiB\""});
     (void)fastwake::describe_study(s);
   } catch (const fastwake::InputError&) {
   }

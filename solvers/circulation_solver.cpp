@@ -1,5 +1,6 @@
 #include "solvers/circulation_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -73,6 +74,8 @@ void CirculationSolver::check_condition(int step) {
   throw NumericalFault(step, cause);
 }
 
+// (A checkpoint written before the watch existed has no state: the restarted run's first
+// factorisation is then its baseline.)
 void CirculationSolver::set_condition_state(const std::vector<double>& s) {
   if (s.size() != 2) throw std::runtime_error("the checkpoint's condition watch has " + std::to_string(s.size()) + " values, not 2");
   first_rcond_ = s[0];
@@ -109,8 +112,9 @@ void CirculationSolver::solve_gmres(LinearOperator& product, const NearFieldFact
   GaugedPreconditioner pre(near_field_.get(), closed_, areas_);
   const Gmres::Result r = gmres_->solve(gauged, &pre, rhs, x, g.tolerance, g.max_iterations);
   // A stall just above the tolerance is the rounding floor of an ill-conditioned system (a warning,
-  // as any missed tolerance); two orders of magnitude above it, the solution is not one.
-  if (r.stagnated && r.residual > 100 * g.tolerance) {
+  // as any missed tolerance); two orders of magnitude above it (or above 0.1 for loose
+  // tolerances), the solution is not one.
+  if (r.stagnated && r.residual > std::min(100 * g.tolerance, 0.1)) {
     Eigen::Index worst = 0;
     gmres_->residual().cwiseAbs().maxCoeff(&worst);
     char buf[200];

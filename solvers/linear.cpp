@@ -130,9 +130,9 @@ Gmres::Result Gmres::solve(LinearOperator& A, Preconditioner* M, const Eigen::Ve
     A.apply(x, w_);
     r_ = b - w_;
     const double beta_new = r_.norm();
-    if (!(beta_new < beta * (1 - 1e-12)) && beta_new > target) {  // stagnation: no progress in a whole cycle
+    if (!(beta_new < beta * (1 - 1e-12)) && beta_new > target) {  // no progress in this cycle
       beta = beta_new;
-      res.stagnated = true;
+      res.stagnated = k == m_;  // a whole cycle (not one cut short by max_iterations)
       break;
     }
     beta = beta_new;

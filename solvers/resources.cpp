@@ -179,7 +179,7 @@ void check_intersections(const CaseSpec& c, const Configuration& cfg) {
   for (size_t a = 0; a < S.size(); ++a)
     for (size_t b = 0; b < S.size(); ++b) {
       if (a == b) continue;
-      if (b > a) {
+      {  // both ways: a small plate lying on a large one has its centres on it, not the reverse
         const auto on = panels_on_mesh(placed[b], placed[a], touch);
         if (!on.empty())
           throw InputError(at + "surface '" + S[b].name + "': the centre of its " + panel_name(S[b], on[0].first) + " lies on " +

@@ -23,6 +23,7 @@
 #include "core/case.hpp"
 #include "core/writers.hpp"
 #include "solvers/configuration.hpp"
+#include "solvers/resources.hpp"
 
 namespace fastwake {
 
@@ -242,6 +243,7 @@ StudySpec read_study(const fs::path& file, const std::vector<std::string>& extra
   for (const StudyMember& m : s.members) {
     try {
       const CaseSpec c = read_case(s.base_case, s.sets_of(m, extra));
+      check_memory(c);  // a member that cannot fit is refused now, before anything is built or run
       if (outputs.empty()) outputs = default_outputs(build_configuration(c));
     } catch (const InputError& e) {
       // The line of the axis value whose override failed, when it was one of them.
@@ -613,7 +615,12 @@ int run_study(const StudySpec& s, const StudyOptions& opt) {
 
 fs::path emit_slurm(const StudySpec& s, const StudyOptions& opt) {
   const fs::path dir = fs::absolute(study_dir(s, opt));
+  // #SBATCH lines are not shell words: no quoting there, so the folder must not need any.
+  if (dir.string().find_first_of(" \t\n'\"\\$`%") != std::string::npos)
+    throw InputError("--emit-slurm: the output folder " + dir.string() +
+                     " has a space, quote, '$', '`' or '%' in its path, which #SBATCH --output cannot hold; choose another with --out");
   fs::create_directories(dir);
+  const std::string job = folder_name(s.name);  // letters, digits, . - + only
   const int threads = opt.threads > 0 ? opt.threads : 1;
   auto quoted = [](const std::string& a) {
     std::string q = "'";
@@ -627,22 +634,25 @@ fs::path emit_slurm(const StudySpec& s, const StudyOptions& opt) {
   const size_t n = s.members.size();
   std::ostringstream array;
   array << "#!/bin/bash\n"
-        << "# FastWake study '" << s.name << "': one job-array task per member (" << n << " members), each a\n"
+        << "# FastWake study '" << job << "': one job-array task per member (" << n << " members), each a\n"
         << "# `fastwake run` in its own folder under " << dir.string() << ".\n"
         << "# Submit with submit.sh (this, then collect.slurm for the table); add your site's\n"
         << "# #SBATCH lines (partition, account, time) below.\n"
-        << "#SBATCH --job-name=" << s.name << "\n"
+        << "#SBATCH --job-name=" << job << "\n"
         << "#SBATCH --array=0-" << n - 1;
   if (opt.jobs > 1) array << "%" << opt.jobs;  // at most --jobs tasks at a time
-  array << "\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=" << threads << "\n"
+  array << "\n";
+  if (n > 1001)
+    array << "# " << n << " tasks: more than Slurm's default MaxArraySize of 1001; ask the site, or split the study.\n";
+  array << "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=" << threads << "\n"
         << "#SBATCH --output=" << (dir / "slurm-%A_%a.out").string() << "\n"
         << "set -euo pipefail\n"
         << "exec " << command << " --member \"${SLURM_ARRAY_TASK_ID:?not a job-array task}\"\n";
   std::ostringstream collect;
   collect << "#!/bin/bash\n"
-          << "# FastWake study '" << s.name << "': study.csv, study.md and the plots from what the array's tasks left\n"
+          << "# FastWake study '" << job << "': study.csv, study.md and the plots from what the array's tasks left\n"
           << "# (a member without summary.json is a failed row). submit.sh runs it after the array.\n"
-          << "#SBATCH --job-name=" << s.name << "-collect\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+          << "#SBATCH --job-name=" << job << "-collect\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
           << "#SBATCH --output=" << (dir / "slurm-collect-%j.out").string() << "\n"
           << "set -euo pipefail\n"
           << "exec " << command << " --collect\n";
@@ -653,7 +663,7 @@ fs::path emit_slurm(const StudySpec& s, const StudyOptions& opt) {
          << "cd " << quoted(dir.string()) << "\n"
          << "array=$(sbatch --parsable study.slurm)\n"
          << "collect=$(sbatch --parsable --dependency=afterany:${array%%;*} collect.slurm)\n"
-         << "echo \"study " << s.name << ": job array ${array%%;*} (" << n << " members), table job ${collect%%;*}\"\n";
+         << "echo \"study " << job << ": job array ${array%%;*} (" << n << " members), table job ${collect%%;*}\"\n";
   write_file_atomic(dir / "study.slurm", array.str());
   write_file_atomic(dir / "collect.slurm", collect.str());
   write_file_atomic(dir / "submit.sh", submit.str());

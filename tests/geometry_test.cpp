@@ -10,6 +10,7 @@
 #include <cmath>
 #include <set>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include "core/closed_body.hpp"
@@ -445,6 +446,49 @@ TEST(Intersections, SelfIntersectionIsFoundAndGeneratedBodiesAreClean) {
   EXPECT_EQ(panels_on_mesh(b, a, 1e-9).size(), static_cast<size_t>(a.num_panels()));
   b.nodes.row(2).array() += 1e-6;
   EXPECT_TRUE(panels_on_mesh(b, a, 1e-9).empty());
+}
+
+// Flat surfaces tilted out of the case axes have nodes coplanar only to rounding: swept, tapered
+// and twisted plates at incidence must not cross themselves (they did, to rounding, before the
+// plane test had a tolerance), and neither must a rotor's blades.
+TEST(Intersections, TiltedSweptAndTaperedPlatesDoNotCrossThemselves) {
+  for (const auto& [sweep, taper, chordwise] : {std::tuple{30.0, 1.0, 4}, std::tuple{0.0, 0.3, 8}, std::tuple{45.0, 0.5, 8}}) {
+    FlatPlateParams p;
+    p.span = 8;
+    p.alpha_deg = 5;
+    p.sweep_deg = sweep;
+    p.taper_ratio = taper;
+    p.chordwise_panels = chordwise;
+    p.spanwise_panels = 20;
+    EXPECT_FALSE(find_self_intersection(make_flat_plate(p, "w", "w").mesh).has_value()) << sweep << " " << taper;
+  }
+}
+
+// Lying on another surface means inside its panel: an end plate whose middle panel's centre is
+// on a wing's tip edge only touches the wing; a small plate on a large one is on it (and the
+// large one is not on the small one: `check` tests both ways).
+TEST(Intersections, OnAnotherSurfaceMeansInsideOneOfItsPanels) {
+  FlatPlateParams wing;
+  wing.span = 4;
+  const Mesh w = make_flat_plate(wing, "w", "w").mesh;  // y in [-2, 2], z = 0
+  Mesh plate;  // a vertical end plate at y = 2: 3 panels from z = -0.3 to 0.3, the middle one centred on z = 0
+  plate.nodes.resize(3, 8);
+  plate.panels.resize(4, 3);
+  for (int k = 0; k < 4; ++k) {
+    plate.nodes.col(2 * k) = Vec3(0, 2, -0.3 + 0.2 * k);
+    plate.nodes.col(2 * k + 1) = Vec3(1, 2, -0.3 + 0.2 * k);
+  }
+  for (int k = 0; k < 3; ++k) plate.panels.col(k) << 2 * k, 2 * k + 1, 2 * k + 3, 2 * k + 2;
+  EXPECT_TRUE(panels_on_mesh(plate, w, 1e-9).empty());
+  FlatPlateParams small;
+  small.span = 0.3;
+  small.chord = 0.3;
+  small.origin = Vec3(0.2, 0.4, 0);
+  small.chordwise_panels = 1;
+  small.spanwise_panels = 1;
+  const Mesh sm = make_flat_plate(small, "s", "s").mesh;
+  EXPECT_EQ(panels_on_mesh(sm, w, 1e-9).size(), 1u);
+  EXPECT_TRUE(panels_on_mesh(w, sm, 1e-9).empty());
 }
 
 }  // namespace

@@ -176,6 +176,11 @@ TEST_F(Study, BadStudyFilesAreRejectedBeforeAnythingRuns) {
        "member a=1: --set surface[0].span=-1: key 'surface[0].span'"},
       {kAxes + "[[plot]]\nx = \"beta\"\ny = \"total.CFz\"\n", "key 'plot[0].x': no axis 'beta'"},
       {"outputs = [\"total.CL\"]\n" + kAxes, "key 'study.outputs': no output 'total.CL'"},
+      // A member too large for the machine is refused with the estimate (its case was built, and
+      // allocated tens of GB, before).
+      {"[[axis]]\nname = \"a\"\n[[axis.value]]\nlabel = \"1\"\nset = [\"surface[0].spanwise_panels=100000\", "
+       "\"surface[0].chordwise_panels=10000\"]\n",
+       "base.toml: the case needs about "},
       // Five axes of 10 values: 10^5 members from a few lines (each would be validated, then run).
       {many_axes(5, 10), "key 'study.axis': the axes make 100000 members, more than 10000; split the study"},
   };
@@ -234,6 +239,14 @@ TEST_F(Study, ASlurmJobArrayGivesTheLocalRunsTable) {
   EXPECT_HAS(r.err, "--member 4: the study has members 0 to 3");
   r = fastwake("check " + quote(s));
   EXPECT_HAS(r.out, "  member 2: alpha=6 panels=coarse\n");
+  // A study name is not shell text: the scripts use it made safe.
+  std::ofstream(dir_ / "odd.toml") << "[study]\nname = \"climb test \\\"$(touch x)\\\"\"\ncase = \"base.toml\"\n" << kAxes;
+  ASSERT_EQ(fastwake("study " + quote(dir_ / "odd.toml") + " --emit-slurm --out " + quote(dir_ / "odd")).code, 0);
+  EXPECT_HAS(slurp(dir_ / "odd" / "study.slurm"), "#SBATCH --job-name=climb_test_---touch_x--\n");
+  EXPECT_EQ(slurp(dir_ / "odd" / "submit.sh").find("$(touch"), std::string::npos);
+  r = fastwake("study " + quote(s) + " --emit-slurm --out " + quote(dir_ / "with space"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_HAS(r.err, "which #SBATCH --output cannot hold; choose another with --out");
 }
 
 TEST_F(Study, PlotWritesTheLoadHistoriesOfARun) {
