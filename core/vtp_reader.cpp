@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace fastwake {
@@ -92,7 +93,17 @@ struct Reader {
         if (p == stop_at) break;
         double x = 0;
         // Locale-free, and nan and inf too, as the writer prints them.
-        const auto [next, ec] = std::from_chars(p, stop_at, x);
+        auto [next, ec] = std::from_chars(p, stop_at, x);
+        if (ec == std::errc::result_out_of_range) {
+          // Beyond the doubles: the 10 digits of the ASCII form round ±1.7976931348623157e308 up
+          // past the largest double (an infinity then, as strtod gives), or a tiny number down to 0.
+          const std::string token(p, next);
+          const size_t e = token.find_first_of("eE");
+          const bool tiny = e != std::string::npos && e + 1 < token.size() && token[e + 1] == '-';
+          const double magnitude = tiny ? 0.0 : std::numeric_limits<double>::infinity();
+          x = token[0] == '-' ? -magnitude : magnitude;
+          ec = std::errc();
+        }
         if (ec != std::errc() || (next < stop_at && !std::strchr(" \n\t\r", *next))) {
           const char* stop = p;
           while (stop < stop_at && !std::strchr(" \n\t\r", *stop)) ++stop;

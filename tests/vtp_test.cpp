@@ -65,6 +65,25 @@ TEST(Vtp, TheWritersOutputReadsBack) {
   }
 }
 
+// Found by fuzz_vtp: the ASCII form's 10 digits round the largest double up past it
+// ("-1.797693135e+308"), which the reader refused as not a number; it reads as an infinity (as
+// strtod would), a number rounded below the smallest double as 0.
+TEST(Vtp, AsciiNumbersBeyondTheDoublesReadAsInfinityOrZero) {
+  Written w = plate();
+  const double big = std::numeric_limits<double>::max(), tiny = std::numeric_limits<double>::denorm_min();
+  w.mesh.nodes(0, 0) = -big;
+  w.mesh.nodes(1, 0) = big;
+  w.g.values(0, 0) = tiny;
+  const VtpPolyData d = parse_vtp(vtp_polydata(w.mesh.nodes, w.mesh.panels, {w.g}, VtkEncoding::Ascii), "big.vtp", {"G"});
+  EXPECT_EQ(d.points(0, 0), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(d.points(1, 0), std::numeric_limits<double>::infinity());
+  EXPECT_LE(std::abs(d.cells.at("G")(0, 0)), tiny);
+  // The binary form keeps them.
+  const VtpPolyData b = parse_vtp(vtp_polydata(w.mesh.nodes, w.mesh.panels, {w.g}, VtkEncoding::Binary), "big.vtp", {"G"});
+  EXPECT_EQ(b.points(0, 0), -big);
+  EXPECT_EQ(b.cells.at("G")(0, 0), tiny);
+}
+
 TEST(Vtp, BrokenFilesAreRefusedWithTheFileAndTheCause) {
   const Written w = plate();
   const std::string bin = vtp_polydata(w.mesh.nodes, w.mesh.panels, {w.g}, VtkEncoding::Binary);
