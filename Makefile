@@ -55,6 +55,8 @@ sanitize: deps
 # seconds from the seeds in tests/fuzz/corpus/<target>/ (new inputs go to build/fuzz/corpus/); a
 # crash or sanitizer report stops with the input saved as build/fuzz/crash-<target>-*.
 # FUZZ_RUNS=N instead: N executions from seed 1, the same inputs on every machine (what CI runs).
+# One OpenMP thread per fuzzer: the inputs are small, and spinning barriers on a loaded machine
+# once turned a 1 s input into a 20 s timeout.
 FUZZ_DIR  := build/fuzz
 FUZZ_TIME ?= 60
 FUZZ_RUNS ?=
@@ -65,7 +67,7 @@ fuzz: deps
 	cmake --build $(FUZZ_DIR) -j $(JOBS)
 	@for t in case mesh polar guavlam study vtp; do \
 	  mkdir -p $(FUZZ_DIR)/corpus/$$t; \
-	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \
 	    $(FUZZ_DIR)/fuzz/fuzz_$$t $(FUZZ_LIMIT) -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_DIR)/crash-$$t- $(FUZZ_DIR)/corpus/$$t tests/fuzz/corpus/$$t > $(FUZZ_DIR)/fuzz_$$t.log 2>&1; \
