@@ -9,6 +9,7 @@
 #include "core/intersections.hpp"
 #include "core/kinematics.hpp"
 #include "solvers/configuration.hpp"
+#include "solvers/unsteady.hpp"
 
 namespace fastwake {
 
@@ -155,8 +156,7 @@ std::vector<Mesh> placed_meshes(const Configuration& cfg) {
   std::vector<Mesh> placed;
   for (size_t i = 0; i < cfg.surfaces.size(); ++i) {
     Mesh m = cfg.surfaces[i].mesh;
-    Pose p;
-    for (const FrameMotion& f : cfg.frames[i]) p = p.compose(f.pose(0, 1.0));
+    const Pose p = FrameChain{cfg.frames[i]}.pose(0, 1.0);
     m.nodes = (p.R * m.nodes).colwise() + p.origin;
     placed.push_back(std::move(m));
   }
@@ -179,13 +179,12 @@ void check_intersections(const CaseSpec& c, const Configuration& cfg) {
   for (size_t a = 0; a < S.size(); ++a)
     for (size_t b = 0; b < S.size(); ++b) {
       if (a == b) continue;
-      {  // both ways: a small plate lying on a large one has its centres on it, not the reverse
-        const auto on = panels_on_mesh(placed[b], placed[a], touch);
-        if (!on.empty())
-          throw InputError(at + "surface '" + S[b].name + "': the centre of its " + panel_name(S[b], on[0].first) + " lies on " +
-                           panel_name(S[a], on[0].second) + " of surface '" + S[a].name +
-                           "': coincident or overlapping surfaces (a surface given twice?)");
-      }
+      // Every ordered pair: a small plate lying on a large one has its centres on it, not the reverse.
+      const auto on = panels_on_mesh(placed[b], placed[a], touch);
+      if (!on.empty())
+        throw InputError(at + "surface '" + S[b].name + "': the centre of its " + panel_name(S[b], on[0].first) + " lies on " +
+                         panel_name(S[a], on[0].second) + " of surface '" + S[a].name +
+                         "': coincident or overlapping surfaces (a surface given twice?)");
       if (!S[b].closed) continue;
       const std::vector<int> inside = panels_inside(placed[a], placed[b]);
       if (inside.empty()) continue;
