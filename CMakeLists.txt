@@ -16,6 +16,7 @@ option(FASTWAKE_BUILD_PYTHON "Build the Python module (pybind11, python3-dev, py
 option(FASTWAKE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make sanitize)" OFF)
 option(FASTWAKE_FUZZ "Build the libFuzzer targets of fuzz/ (clang; make fuzz)" OFF)
 option(FASTWAKE_TSAN "Build everything with ThreadSanitizer (clang and its OpenMP runtime; make tsan)" OFF)
+option(FASTWAKE_MPI "Build the fastwake executable for MPI launches, when MPI is found (Debian's libopenmpi-dev; docs/mpi.md)" ON)
 if(FASTWAKE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "FASTWAKE_FUZZ needs clang (libFuzzer): configure with the preset `fuzz`")
@@ -55,6 +56,13 @@ find_package(nanoflann REQUIRED)
 find_package(assimp REQUIRED)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(Gmsh REQUIRED)  # cmake/FindGmsh.cmake: Debian's libgmsh-dev has no CMake configuration
+if(FASTWAKE_MPI)
+  # Only the executable links MPI (solvers/mpi_world.cpp); without it `fastwake run` is one process.
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "MPI not found (install libopenmpi-dev): fastwake runs as one process")
+  endif()
+endif()
 
 # Warnings are errors in FastWake's own targets only (never exported to users).
 add_library(fastwake_warnings INTERFACE)

@@ -4,7 +4,7 @@ JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
 CASE      ?= cases/caradonna-tung/collective-8.toml
 
 # Debian packages FastWake builds against (found with find_package in CMakeLists.txt).
-DEB_PACKAGES := cmake make g++ libeigen3-dev libtomlplusplus-dev libcli11-dev \
+DEB_PACKAGES := cmake make g++ libopenmpi-dev openmpi-bin libeigen3-dev libtomlplusplus-dev libcli11-dev \
                 nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
                 libnanoflann-dev libsuitesparse-dev libhdf5-dev libassimp-dev libgmsh-dev pybind11-dev python3-dev python3-numpy \
                 python3-h5py python3-matplotlib python3-vtk9

@@ -42,19 +42,21 @@ std::vector<double> padded_targets(const Points& targets, size_t lanes) {
 // partial sums wait in memory between chunks, exactly), so the result is bit for bit that of one
 // pass and does not depend on the thread count; it matches the scalar loop over SegmentKernel to a
 // few ulp per pair. `t`: the padded targets of padded_targets(); `sources`: prepared for s.
+// With a share, only the part's blocks are summed (the others stay zero) before the parts' sum.
 void direct_sum(const SegmentKernel& kernel, const Segments& s, const P2pSources& sources, const std::vector<double>& t,
-                Eigen::Index m, Points& out) {
+                Eigen::Index m, Points& out, const TargetShare& share) {
   out.resize(3, m);
   if (m == 0) return;
   const size_t lanes = t.size() / 3;
-  const Eigen::Index blocks = static_cast<Eigen::Index>(lanes / kBlock);
+  const std::pair<long, long> part = share.range(static_cast<long>(lanes / kBlock));
+  const long first_block = part.first, end_block = part.second;
   std::vector<double> acc(3 * lanes, 0.0);  // the running sums: [u | v | w], lanes each
   const size_t n = s.size();
 #pragma omp parallel
   for (size_t c0 = 0; c0 < n; c0 += kSourceChunk) {
     const SegmentRange chunk = SegmentRange::of(s, c0, std::min(n, c0 + kSourceChunk), &sources);
 #pragma omp for schedule(dynamic, 4)
-    for (Eigen::Index blk = 0; blk < blocks; ++blk) {
+    for (long blk = first_block; blk < end_block; ++blk) {
       const size_t i = static_cast<size_t>(blk) * kBlock;
       p2p_block_wide(kernel, chunk, &t[i], &t[lanes + i], &t[2 * lanes + i], &acc[i], &acc[lanes + i],
                      &acc[2 * lanes + i]);
@@ -62,18 +64,20 @@ void direct_sum(const SegmentKernel& kernel, const Segments& s, const P2pSources
   }
   for (Eigen::Index j = 0; j < m; ++j)
     for (int d = 0; d < 3; ++d) out(d, j) = acc[static_cast<size_t>(d) * lanes + static_cast<size_t>(j)];
+  share.sum(out.data(), static_cast<size_t>(out.size()));
 }
 
 size_t lanes_of(Eigen::Index m) { return static_cast<size_t>((m + kBlock - 1) / kBlock) * kBlock; }
 
 class DirectPlan final : public EvaluationPlan {
  public:
-  DirectPlan(const SegmentKernel& kernel, const Segments& s, const Points& targets)
-      : kernel_(kernel), segments_(s), m_(targets.cols()), t_(padded_targets(targets, lanes_of(targets.cols()))) {}
+  DirectPlan(const SegmentKernel& kernel, const Segments& s, const Points& targets, const TargetShare& share)
+      : kernel_(kernel), segments_(s), m_(targets.cols()), t_(padded_targets(targets, lanes_of(targets.cols()))),
+        share_(share) {}
   void apply(const double* gamma, Points& out) override {
     std::copy(gamma, gamma + segments_.size(), segments_.gamma.begin());
     sources_.prepare(kernel_, segments_);
-    direct_sum(kernel_, segments_, sources_, t_, m_, out);
+    direct_sum(kernel_, segments_, sources_, t_, m_, out, share_);
   }
 
  private:
@@ -82,6 +86,7 @@ class DirectPlan final : public EvaluationPlan {
   Eigen::Index m_;
   std::vector<double> t_;
   P2pSources sources_;
+  TargetShare share_;
 };
 
 /// The default plan: the geometry kept, a fresh evaluation per apply().
@@ -113,11 +118,16 @@ void DirectEvaluator::induced_velocity(const Segments& s, const Points& targets,
   }
   P2pSources sources;  // the kernel's per-segment quantities, made once per call
   sources.prepare(kernel_, s);
-  direct_sum(kernel_, s, sources, padded_targets(targets, lanes_of(targets.cols())), targets.cols(), out);
+  direct_sum(kernel_, s, sources, padded_targets(targets, lanes_of(targets.cols())), targets.cols(), out, share_);
 }
 
 std::unique_ptr<EvaluationPlan> DirectEvaluator::plan(const Segments& segments, const Points& targets) {
-  return std::make_unique<DirectPlan>(kernel_, segments, targets);
+  return plan(segments, targets, share_);
+}
+
+std::unique_ptr<EvaluationPlan> DirectEvaluator::plan(const Segments& segments, const Points& targets,
+                                                      const TargetShare& share) const {
+  return std::make_unique<DirectPlan>(kernel_, segments, targets, share);
 }
 
 namespace {

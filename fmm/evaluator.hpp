@@ -4,12 +4,14 @@
 // treecode (fmm/treecode.hpp) and the FMM (fmm/fmm.hpp), and "auto", which picks direct summation
 // or the FMM per evaluation.
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <vector>
 #include <stdexcept>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "core/options.hpp"
 #include "core/types.hpp"
@@ -26,6 +28,30 @@ struct AutoChoices {
     fmm += o.fmm;
     fallbacks += o.fallbacks;
     return *this;
+  }
+};
+
+/// One process's share of an evaluation split over `parts` processes (the ranks of an MPI run,
+/// docs/mpi.md). Every process holds the whole geometry and makes the same plan (trees, lists:
+/// deterministic); each sums the velocities of the targets its part owns, leaving zeros elsewhere,
+/// and sum_over_parts adds the parts' arrays element by element across the processes
+/// (MPI_Allreduce), so every process ends with the whole result. A target's value is its owner's
+/// sum plus zeros: the bits of the evaluation in one process. The counts a fast evaluator reports
+/// (FmmStats: near pairs, M2Ps, work) are summed the same way, so "auto" makes the same choice in
+/// every process. An evaluation with a share is collective: every process makes it, in the same
+/// order. parts = 1 (the default): the whole evaluation, no sum.
+struct TargetShare {
+  int part = 0, parts = 1;
+  /// Adds data[0 .. n) over the processes in place (every process gets the sum).
+  std::function<void(double* data, size_t n)> sum_over_parts;
+  bool whole() const { return parts <= 1; }
+  /// The part's range [first, second) of `count` items split into `parts` contiguous ranges.
+  std::pair<long, long> range(long count) const {
+    if (whole()) return {0, count};
+    return {count * part / parts, count * (part + 1) / parts};
+  }
+  void sum(double* data, size_t n) const {
+    if (!whole() && n > 0) sum_over_parts(data, n);
   }
 };
 
@@ -61,6 +87,26 @@ class VelocityEvaluator {
   /// The plan of this geometry. The default keeps a copy of it and evaluates afresh at each
   /// apply() (no reuse); direct summation, the FMM and "auto" plan for real.
   virtual std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets);
+  /// Splits the following evaluations (and the plans made while it is set) over processes
+  /// (TargetShare); TargetShare{} makes them whole again. Direct summation, the treecode, the FMM
+  /// and "auto" split; results are the same bits as without a share.
+  virtual void set_share(const TargetShare& share) { share_ = share; }
+  const TargetShare& share() const { return share_; }
+
+ protected:
+  TargetShare share_;
+};
+
+/// Sets `evaluator`'s share for one scope (one distributed evaluation), then makes it whole again.
+class ShareScope {
+ public:
+  ShareScope(VelocityEvaluator& evaluator, const TargetShare& share) : e_(evaluator) { e_.set_share(share); }
+  ~ShareScope() { e_.set_share(TargetShare{}); }
+  ShareScope(const ShareScope&) = delete;
+  ShareScope& operator=(const ShareScope&) = delete;
+
+ private:
+  VelocityEvaluator& e_;
 };
 
 /// Exact summation with the shared P2P kernel (fmm/p2p.hpp, the law of SegmentKernel): OpenMP over
@@ -74,6 +120,8 @@ class DirectEvaluator final : public VelocityEvaluator {
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
   /// Keeps the segments and the padded targets; apply() sums with the new circulations.
   std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets) override;
+  /// The plan with an explicit share (instead of the evaluator's).
+  std::unique_ptr<EvaluationPlan> plan(const Segments& segments, const Points& targets, const TargetShare& share) const;
   const SegmentKernel& kernel() const { return kernel_; }
 
  private:

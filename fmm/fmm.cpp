@@ -134,10 +134,11 @@ void for_target_blocks(const Octree& T, const OctreeCell& c, double* su, double*
 
 }  // namespace
 
-void FmmPlan::build(const Segments& segments, const Points& targets) {
+void FmmPlan::build(const Segments& segments, const Points& targets, const TargetShare& share) {
   const FmmParameters& prm = eval_.parameters();
   const SegmentExpansion& expansion = eval_.expansion();
   stats_ = {};
+  share_ = share;
   num_targets_ = targets.cols();
   direct_ = false;
   direct_plan_.reset();
@@ -151,7 +152,7 @@ void FmmPlan::build(const Segments& segments, const Points& targets) {
   // trees, so summing directly is cheaper and exact.
   if (targets.cols() < 100 + 3 * term_count(prm.order) / 4) {
     direct_ = true;
-    direct_plan_ = DirectEvaluator(eval_.kernel()).plan(segments, targets);
+    direct_plan_ = DirectEvaluator(eval_.kernel()).plan(segments, targets, share_);
     stats_.near_pairs = static_cast<long>(segments.size()) * static_cast<long>(targets.cols());
     stats_.work = static_cast<double>(stats_.near_pairs);
     stats_.summed_directly = true;
@@ -198,6 +199,37 @@ void FmmPlan::build(const Segments& segments, const Points& targets) {
   leaves_.clear();
   for (int t = 0; t < nt; ++t)
     if (tcells[static_cast<size_t>(t)].is_leaf()) leaves_.push_back(t);
+  share_leaves();
+}
+
+void FmmPlan::share_leaves() {
+  owned_.assign(leaves_.size(), 1);
+  if (share_.whole()) return;
+  // Each leaf's cost estimated from the plan alone: its targets times the segments of its and its
+  // ancestors' near lists and of its walks' roots (an upper bound on what a walk sums). The parts
+  // take contiguous runs of leaves, cut where the running cost crosses k/parts of the total.
+  const auto& tcells = targets_tree_.cells();
+  const auto& scells = sources_tree_.cells();
+  std::vector<double> cost(leaves_.size());
+  double total = 0;
+  for (size_t li = 0; li < leaves_.size(); ++li) {
+    const int leaf = leaves_[li];
+    double sources = 0;
+    for (int a = leaf; a >= 0; a = tcells[static_cast<size_t>(a)].parent)
+      for (int k = lists_.near_begin[static_cast<size_t>(a)]; k < lists_.near_begin[static_cast<size_t>(a) + 1]; ++k)
+        sources += scells[static_cast<size_t>(lists_.near_source[static_cast<size_t>(k)])].size();
+    for (int k = lists_.leaf_begin[static_cast<size_t>(leaf)]; k < lists_.leaf_begin[static_cast<size_t>(leaf) + 1]; ++k)
+      sources += scells[static_cast<size_t>(lists_.leaf_source[static_cast<size_t>(k)])].size();
+    cost[li] = (sources + 1) * tcells[static_cast<size_t>(leaf)].size();
+    total += cost[li];
+  }
+  double running = 0;
+  for (size_t li = 0; li < leaves_.size(); ++li) {
+    const double middle = running + 0.5 * cost[li];  // the leaf goes to the part its cost's middle falls in
+    running += cost[li];
+    const int owner = std::min(share_.parts - 1, static_cast<int>(middle / total * share_.parts));
+    owned_[li] = owner == share_.part;
+  }
 }
 
 void FmmPlan::apply(const double* gamma, Points& out) {
@@ -219,6 +251,14 @@ void FmmPlan::apply(const double* gamma, Points& out) {
   downward_pass();
   near_field();
   stats_.near_s += prepare_s;
+  if (!share_.whole()) {  // the parts' counts: every process gets the whole evaluation's
+    double counts[3] = {static_cast<double>(stats_.near_pairs), static_cast<double>(stats_.m2p),
+                        static_cast<double>(stats_.far_terms)};
+    share_.sum(counts, 3);
+    stats_.near_pairs = static_cast<long>(counts[0]);
+    stats_.m2p = static_cast<long>(counts[1]);
+    stats_.far_terms = static_cast<long>(counts[2]);
+  }
   stats_.work = fmm_work(stats_, eval_.parameters().order, static_cast<long>(sources_tree_.segments().size()));
   const auto& order = targets_tree_.order();
   for (size_t i = 0; i < order.size(); ++i) {
@@ -227,6 +267,7 @@ void FmmPlan::apply(const double* gamma, Points& out) {
     out(1, j) = sv_[i];
     out(2, j) = sw_[i];
   }
+  share_.sum(out.data(), static_cast<size_t>(out.size()));
 }
 
 void FmmPlan::upward_pass() {
@@ -360,7 +401,7 @@ void FmmPlan::downward_pass() {
 #pragma omp for schedule(dynamic, 4)
     for (long li = 0; li < nleaves; ++li) {
       const int t = leaves_[static_cast<size_t>(li)];
-      if (local_slot_[static_cast<size_t>(t)] < 0) continue;
+      if (!owned_[static_cast<size_t>(li)] || local_slot_[static_cast<size_t>(t)] < 0) continue;
       const OctreeCell& c = tcells[static_cast<size_t>(t)];
       const double* U = local_of(t);
       for_target_blocks(T, c, su, sv, sw, [&](const double* tx, const double* ty, const double* tz, double* u, double* v,
@@ -396,6 +437,7 @@ void FmmPlan::near_field() {
     stack.reserve(stack_capacity(S));
 #pragma omp for schedule(dynamic, 1)
     for (long li = 0; li < nleaves; ++li) {
+      if (!owned_[static_cast<size_t>(li)]) continue;
       const int leaf = leaves_[static_cast<size_t>(li)];
       for_target_blocks(T, tcells[static_cast<size_t>(leaf)], su, sv, sw,
                         [&](const double* tx, const double* ty, const double* tz, double* u, double* v, double* w) {
@@ -447,14 +489,14 @@ void FmmPlan::release_geometry() {
 }
 
 void FmmEvaluator::induced_velocity(const Segments& segments, const Points& targets, Points& out) {
-  last_.build(segments, targets);
+  last_.build(segments, targets, share_);
   last_.apply(segments.gamma.data(), out);
   last_.release_geometry();
 }
 
 std::unique_ptr<EvaluationPlan> FmmEvaluator::plan(const Segments& segments, const Points& targets) {
   auto p = std::make_unique<FmmPlan>(*this);
-  p->build(segments, targets);
+  p->build(segments, targets, share_);
   return p;
 }
 
@@ -503,16 +545,16 @@ class AutoPlan final : public EvaluationPlan {
   AutoPlan(AutoEvaluator& evaluator, DirectEvaluator& direct, const FmmEvaluator& fmm, const Segments& segments,
            const Points& targets)
       : auto_(evaluator), direct_(direct), fmm_(fmm), segments_(segments), targets_(targets),
-        pairs_(lane_pairs(segments, targets)) {}
+        pairs_(lane_pairs(segments, targets)), share_(evaluator.share()) {}
   void apply(const double* gamma, Points& out) override {
     if (!auto_.choose_fmm(pairs_)) {
-      if (!direct_plan_) direct_plan_ = direct_.plan(segments_, targets_);
+      if (!direct_plan_) direct_plan_ = direct_.plan(segments_, targets_, share_);
       direct_plan_->apply(gamma, out);
       return;
     }
     if (!fmm_plan_) {
       fmm_plan_ = std::make_unique<FmmPlan>(fmm_);
-      fmm_plan_->build(segments_, targets_);
+      fmm_plan_->build(segments_, targets_, share_);
     }
     fmm_plan_->apply(gamma, out);
     auto_.record_fmm(fmm_plan_->stats(), pairs_);
@@ -525,6 +567,7 @@ class AutoPlan final : public EvaluationPlan {
   Segments segments_;
   Points targets_;
   double pairs_;
+  TargetShare share_;
   std::unique_ptr<EvaluationPlan> direct_plan_;
   std::unique_ptr<FmmPlan> fmm_plan_;
 };

@@ -128,8 +128,10 @@ class FmmPlan final : public EvaluationPlan {
  public:
   /// Plans for `evaluator`'s kernel and parameters (it must outlive the plan).
   explicit FmmPlan(const FmmEvaluator& evaluator) : eval_(evaluator) {}
-  /// (Re)builds the plan for this geometry, reusing the plan's memory.
-  void build(const Segments& segments, const Points& targets);
+  /// (Re)builds the plan for this geometry, reusing the plan's memory. With a share (TargetShare),
+  /// apply() sums the near field and L2P of the part's target leaves only (contiguous runs of
+  /// leaves of about equal estimated cost), then the parts' velocities and counts.
+  void build(const Segments& segments, const Points& targets, const TargetShare& share = {});
   void apply(const double* gamma, Points& out) override;
   /// Build times and counts of build(), phase times and counts of the last apply().
   const FmmStats& stats() const { return stats_; }
@@ -138,6 +140,7 @@ class FmmPlan final : public EvaluationPlan {
   void release_geometry();
 
  private:
+  void share_leaves();
   void upward_pass();
   void downward_pass();
   void near_field();
@@ -152,6 +155,8 @@ class FmmPlan final : public EvaluationPlan {
   P2pSources prepared_;         ///< the P2P kernel's quantities of the tree's segments (per apply)
   InteractionLists lists_;
   std::vector<int> source_slot_, local_slot_, leaves_;
+  TargetShare share_;
+  std::vector<char> owned_;  ///< per entry of leaves_: this part sums it
   std::vector<double> moments_, curl_, local_;
   std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
 };
@@ -198,6 +203,11 @@ class AutoEvaluator final : public VelocityEvaluator {
         fmm_(kernel, options),
         break_even_(break_even >= 0 ? break_even : auto_break_even_interactions(options.tolerance)) {}
   std::string_view name() const override { return "auto"; }
+  void set_share(const TargetShare& share) override {
+    share_ = share;
+    direct_.set_share(share);
+    fmm_.set_share(share);
+  }
   void induced_velocity(const Segments& segments, const Points& targets, Points& out) override;
   /// Chooses per apply(), as induced_velocity() does per call, between a direct plan and an FMM
   /// plan of the same geometry (each made when first chosen).

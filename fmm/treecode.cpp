@@ -172,8 +172,9 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   t0 = Clock::now();
   const Acceptance mac = make_acceptance(kernel_, params_);
   long far_evaluations = 0, near_pairs = 0, far_terms = 0;
-  const long nb = blocks.blocks();
   const long m = static_cast<long>(targets.cols());
+  const std::pair<long, long> part = share_.range(blocks.blocks());  // a share: its run of blocks
+  const long first_block = part.first, end_block = part.second;
 #pragma omp parallel reduction(+ : far_evaluations, near_pairs, far_terms)
   {
     std::vector<double> scratch(static_cast<size_t>(expansion_.evaluate_scratch_size()));
@@ -185,7 +186,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
     vis.prepared = &sources;
     vis.set_theta(params_.theta);
 #pragma omp for schedule(dynamic, 4)
-    for (long b = 0; b < nb; ++b) {
+    for (long b = first_block; b < end_block; ++b) {
       for (int t = 0; t < kTargetBlock; ++t) {
         const int i = blocks.target(b, t);
         tx[t] = targets(0, i);
@@ -210,6 +211,14 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
     far_evaluations += vis.far_evaluations;
     near_pairs += vis.near_pairs;
     far_terms += vis.far_terms;
+  }
+  if (!share_.whole()) {
+    share_.sum(out.data(), static_cast<size_t>(out.size()));
+    double counts[3] = {static_cast<double>(far_evaluations), static_cast<double>(near_pairs), static_cast<double>(far_terms)};
+    share_.sum(counts, 3);
+    far_evaluations = static_cast<long>(counts[0]);
+    near_pairs = static_cast<long>(counts[1]);
+    far_terms = static_cast<long>(counts[2]);
   }
   stats_.far_evaluations = far_evaluations;
   stats_.near_pairs = near_pairs;

@@ -51,8 +51,12 @@ else()
   message(STATUS "UMFPACK not found (install libsuitesparse-dev): the near-field preconditioner uses Eigen's SparseLU")
 endif()
 
-add_executable(fastwake main.cpp)
+add_executable(fastwake main.cpp mpi_world.cpp)
 target_link_libraries(fastwake PRIVATE fastwake_solvers $<BUILD_INTERFACE:fastwake_warnings>)
+if(FASTWAKE_MPI AND MPI_CXX_FOUND)
+  target_compile_definitions(fastwake PRIVATE FASTWAKE_HAVE_MPI)
+  target_link_libraries(fastwake PRIVATE MPI::MPI_CXX)
+endif()
 
 # The plotting script (matplotlib, Debian's python3-matplotlib) lives beside the executable, where
 # `fastwake plot` and `fastwake study` look for it.

@@ -55,7 +55,7 @@ void print_result(const CaseSpec& spec, const RunReport& r, const std::filesyste
 
 }  // namespace
 
-int fastwake_main(int argc, char** argv) {
+int fastwake_main(int argc, char** argv, const TargetShare& world) {
   CLI::App app{"FastWake: unsteady vortex-lattice solver with fast wake evaluation", "fastwake"};
   app.set_version_flag("--version", std::string("fastwake ") + FASTWAKE_VERSION);
   app.require_subcommand(1);
@@ -138,6 +138,12 @@ int fastwake_main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  if (!world.whole() && !run->parsed()) {
+    std::cerr << "fastwake: error: under mpirun only `fastwake run` is distributed (a study spreads over a cluster as a job "
+                 "array: fastwake study --emit-slurm; docs/mpi.md)\n";
+    return 2;
+  }
+
   if (plot->parsed()) {
     const std::filesystem::path dir(plot_dir);
     if (plot_y.empty()) {
@@ -211,6 +217,7 @@ int fastwake_main(int argc, char** argv) {
     opt.out_dir = out_dir.empty() ? std::filesystem::path("results") / spec.file.stem() : std::filesystem::path(out_dir);
     opt.threads = threads;
     opt.quiet = quiet;
+    opt.share = world;
     if (!restart_dir.empty()) {
       if (!out_dir.empty() && std::filesystem::path(out_dir) != std::filesystem::path(restart_dir))
         throw InputError("--restart " + restart_dir + " writes on in that folder; --out " + out_dir + " names another");
@@ -218,6 +225,9 @@ int fastwake_main(int argc, char** argv) {
       opt.restart = true;
     }
     if (!quiet) std::cerr << "fastwake: running '" << spec.name << "' -> " << opt.out_dir.string() << "\n";
+    if (spec.trim && !world.whole())
+      throw InputError(spec.file.string() + ": a case with [trim] runs several cases one after another; under mpirun only "
+                       "a single run is distributed (run it without mpirun)");
     if (spec.trim) {
       const TrimResult t = run_trimmed(case_file, sets, opt);
       if (!quiet) print_result(t.spec, t.report, opt.out_dir);

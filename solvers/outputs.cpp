@@ -580,6 +580,7 @@ void SummaryJson::finish(Simulation& sim, const RunReport& report) {
   j["status"] = "ok";
   j["steps"] = unsteady ? ctx_.time.steps : 1;
   j["threads"] = ctx_.threads;
+  j["processes"] = ctx_.processes;
   j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx_.start).count();
   nlohmann::json timing;
   const PhaseTimes& times = sim.times();

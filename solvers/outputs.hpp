@@ -47,6 +47,8 @@ struct RunContext {
   std::chrono::steady_clock::time_point start;
   /// A restarted run: the step of its checkpoint (loads.csv keeps its rows up to it); −1 otherwise.
   int restart_step = -1;
+  /// The processes of an MPI run (docs/mpi.md); 1 otherwise.
+  int processes = 1;
 };
 
 /// One step's state and coefficients.

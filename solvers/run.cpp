@@ -1,5 +1,6 @@
 #include "solvers/run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -85,13 +86,16 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   const ReferenceValues ref = resolve_reference(c, cfg.surfaces);
   const TimeSettings time = resolve_time(c);
   std::optional<Checkpoint> resume;
+  // An MPI run: every process marches the whole state; only part 0 writes.
+  const bool writer = opt.share.part == 0;
   if (opt.restart) resume = restart_checkpoint(c, opt.out_dir, time);
-  else prepare_folder(opt.out_dir);
-  const RunContext ctx{c, cfg, ref, time, opt.out_dir, threads, opt.quiet, start, resume ? resume->step : -1};
-  const auto outputs = make_outputs(ctx);
-  const auto sim = make_simulation(c, cfg, ref, time);
+  else if (writer) prepare_folder(opt.out_dir);
+  const RunContext ctx{c, cfg, ref, time, opt.out_dir, threads, opt.quiet, start, resume ? resume->step : -1,
+                       std::max(1, opt.share.parts)};
+  const auto outputs = writer ? make_outputs(ctx) : std::vector<std::unique_ptr<Output>>{};
+  const auto sim = make_simulation(c, cfg, ref, time, opt.share);
   // The progress line is for time marches; a steady case is one solve.
-  Progress progress(time, opt.quiet || c.type == SimulationType::Steady, !cfg.rotors.empty());
+  Progress progress(time, opt.quiet || !writer || c.type == SimulationType::Steady, !cfg.rotors.empty());
 
   RunReport report;
   for (const Surface& s : cfg.surfaces) report.bound_panels += s.mesh.num_panels();
@@ -120,7 +124,7 @@ RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
       report.total = k.total;
       report.groups = k.groups;
       warn_if_inaccurate(c, n, record.verify_error);
-      if (c.checkpoint_every > 0 && n % c.checkpoint_every == 0 && n < last) {
+      if (writer && c.checkpoint_every > 0 && n % c.checkpoint_every == 0 && n < last) {
         ScopedTimer t(sim->times(), "checkpoint");
         Checkpoint cp;
         sim->save(cp);

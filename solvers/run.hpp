@@ -18,6 +18,9 @@ struct RunOptions {
   /// Continue the run whose outputs and checkpoint (output.checkpoint_every) are in out_dir,
   /// from its checkpoint's step, instead of starting afresh (solvers/checkpoint.hpp).
   bool restart = false;
+  /// An MPI run's process (docs/mpi.md): the wake nodes' velocities split over the processes,
+  /// outputs, checkpoints and the progress line from part 0 only.
+  TargetShare share;
 };
 
 /// Runs the case and writes its outputs in opt.out_dir. Throws NumericalFault when the simulation

@@ -150,11 +150,17 @@ nlohmann::json SteadySimulation::summary(bool warn) const {
   return j;
 }
 
+UnsteadyOptions with_share(UnsteadyOptions o, const TargetShare& share) {
+  o.share = share;
+  return o;
+}
+
 /// The time march with a free wake (solvers/unsteady.hpp).
 class UnsteadySimulation final : public Simulation {
  public:
-  UnsteadySimulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref, const TimeSettings& ts)
-      : c_(c), ts_(ts), solver_(cfg.surfaces, frame_chains(cfg), c.freestream, unsteady_options(c, ts, &cfg), ref) {}
+  UnsteadySimulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref, const TimeSettings& ts,
+                     const TargetShare& share)
+      : c_(c), ts_(ts), solver_(cfg.surfaces, frame_chains(cfg), c.freestream, with_share(unsteady_options(c, ts, &cfg), share), ref) {}
   int last_step() const override { return ts_.steps; }
   void advance(int n) override {
     if (n == 0) solver_.initialize();
@@ -250,9 +256,9 @@ void Simulation::save(Checkpoint&) const { throw std::logic_error("checkpoints a
 void Simulation::restore(const Checkpoint&) { throw std::logic_error("checkpoints are for unsteady cases"); }
 
 std::unique_ptr<Simulation> make_simulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref,
-                                            const TimeSettings& time) {
+                                            const TimeSettings& time, const TargetShare& share) {
   if (c.type == SimulationType::Steady) return std::make_unique<SteadySimulation>(c, cfg, ref);
-  return std::make_unique<UnsteadySimulation>(c, cfg, ref, time);
+  return std::make_unique<UnsteadySimulation>(c, cfg, ref, time, share);
 }
 
 }  // namespace fastwake

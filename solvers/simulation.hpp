@@ -44,8 +44,9 @@ class Simulation {
   virtual void restore(const Checkpoint& c);
 };
 
-/// The simulation of a case: steady or unsteady by c.type.
+/// The simulation of a case: steady or unsteady by c.type. `share`: the wake nodes' velocities of
+/// a time march split over processes (TargetShare, docs/mpi.md); a steady case runs whole.
 std::unique_ptr<Simulation> make_simulation(const CaseSpec& c, const Configuration& cfg, const ReferenceValues& ref,
-                                            const TimeSettings& time);
+                                            const TimeSettings& time, const TargetShare& share = {});
 
 }  // namespace fastwake

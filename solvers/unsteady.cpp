@@ -173,7 +173,13 @@ void UnsteadySolver::wake_velocity(Points& u) {
   for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
   G = gather_circulations(system_, bound, wakes_);
   system_.fill_segments(G, cores_, segs_);
-  (wake_evaluator_ ? *wake_evaluator_ : *evaluator_).induced_velocity(segs_, x, u);
+  VelocityEvaluator& e = wake_evaluator_ ? *wake_evaluator_ : *evaluator_;
+  if (opt_.share.whole()) {
+    e.induced_velocity(segs_, x, u);
+  } else {
+    const ShareScope scope(e, opt_.share);  // collective: every process makes this call
+    e.induced_velocity(segs_, x, u);
+  }
   if (verify_now_) verify(x, u);
   u.colwise() += freestream_;
   if (!u.allFinite()) check_wake_nodes(u, "the velocity", false);
@@ -185,7 +191,11 @@ void UnsteadySolver::velocity_at(const Points& x, Points& u) {
   const Eigen::VectorXd G = gather_circulations(system_, bound, wakes_);
   Segments segs;
   system_.fill_segments(G, cores_, segs);
+  // An output's evaluation leaves the march alone: "auto"'s state (its next choice) is kept, so
+  // probes change no result, and an MPI run's part 0, the only one with outputs, stays in step.
+  const std::vector<double> state = evaluator_->state();
   evaluator_->induced_velocity(segs, x, u);
+  evaluator_->set_state(state);
   u.colwise() += freestream_;
 }
 

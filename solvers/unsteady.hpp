@@ -54,6 +54,9 @@ struct UnsteadyOptions {
   /// compared with direct summation on verify_samples seeded wake nodes.
   int verify_every = 50;
   int verify_samples = 256;
+  /// The wake nodes' velocities split over processes (an MPI run, docs/mpi.md): every process
+  /// marches the whole state, each sums its share of the wake nodes, all get every velocity.
+  TargetShare share;
   /// lu (pinned on closed surfaces) or gmres, started each step from the previous solution.
   LinearOptions linear;
   /// Lifting surfaces' loads: the pressure jump along the normals, or Kutta–Joukowski on the

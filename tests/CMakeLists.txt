@@ -35,6 +35,7 @@ fastwake_add_test(closed_body_test)
 fastwake_add_test(closed_body_cli_test)
 fastwake_add_test(linear_test)
 fastwake_add_test(plan_test)
+fastwake_add_test(share_test)
 fastwake_add_test(convection_test)
 fastwake_add_test(eta_test)
 fastwake_add_test(frames_test)
@@ -76,3 +77,20 @@ add_test(NAME layers.catches_core_including_solvers
 set_tests_properties(layers.catches_core_including_solvers PROPERTIES
                      PASS_REGULAR_EXPRESSION "core/uses_solver.hpp: #include \"solvers/run.hpp\"")
 
+
+# Runs under `mpirun -np 2` on loopback against one process (tests/mpi_same_loads.sh, docs/mpi.md):
+# the default rotor case (direct summation, and the FMM at 1e-6), and the long-wake case (auto:
+# direct, then the FMM at 1e-2 with cut segments, the error watch, a checkpoint and --restart).
+if(FASTWAKE_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  foreach(t IN ITEMS
+      "rotor_direct|cases/caradonna-tung/collective-8.toml|--set|simulation.revolutions=3"
+      "rotor_fmm|cases/caradonna-tung/collective-8.toml|--set|simulation.revolutions=3|--set|solver.evaluator=fmm"
+      "long_wake|cases/caradonna-tung/long-wake.toml|--set|simulation.revolutions=5|--set|output.checkpoint_every=72|--set|solver.fmm.verify_every=18")
+    string(REPLACE "|" ";" args "${t}")
+    list(POP_FRONT args name case_file)
+    add_test(NAME mpi.${name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_same_loads.sh $<TARGET_FILE:fastwake> ${MPIEXEC_EXECUTABLE}
+                     ${CMAKE_CURRENT_BINARY_DIR}/mpi/${name} ${PROJECT_SOURCE_DIR}/${case_file} ${args})
+    set_tests_properties(mpi.${name} PROPERTIES TIMEOUT 600 PROCESSORS 2)
+  endforeach()
+endif()
