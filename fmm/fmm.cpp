@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 #include <utility>
 
@@ -204,10 +205,12 @@ void FmmPlan::build(const Segments& segments, const Points& targets, const Targe
 
 void FmmPlan::share_leaves() {
   owned_.assign(leaves_.size(), 1);
+  needed_.assign(targets_tree_.cells().size(), 1);
   if (share_.whole()) return;
   // Each leaf's cost estimated from the plan alone: its targets times the segments of its and its
   // ancestors' near lists and of its walks' roots (an upper bound on what a walk sums). The parts
-  // take contiguous runs of leaves, cut where the running cost crosses k/parts of the total.
+  // take contiguous runs of leaves along the Morton curve (the leaves by their first target in
+  // tree order), cut where the running cost crosses k/parts of the total.
   const auto& tcells = targets_tree_.cells();
   const auto& scells = sources_tree_.cells();
   std::vector<double> cost(leaves_.size());
@@ -223,13 +226,25 @@ void FmmPlan::share_leaves() {
     cost[li] = (sources + 1) * tcells[static_cast<size_t>(leaf)].size();
     total += cost[li];
   }
+  std::vector<size_t> along(leaves_.size());
+  std::iota(along.begin(), along.end(), size_t{0});
+  std::sort(along.begin(), along.end(), [&](size_t a, size_t b) {
+    return tcells[static_cast<size_t>(leaves_[a])].begin < tcells[static_cast<size_t>(leaves_[b])].begin;
+  });
   double running = 0;
-  for (size_t li = 0; li < leaves_.size(); ++li) {
+  for (const size_t li : along) {
     const double middle = running + 0.5 * cost[li];  // the leaf goes to the part its cost's middle falls in
     running += cost[li];
     const int owner = std::min(share_.parts - 1, static_cast<int>(middle / total * share_.parts));
     owned_[li] = owner == share_.part;
   }
+  // The part's M2L and L2L: only into its leaves and their ancestors (the same sums, in the same
+  // order, as in one process).
+  std::fill(needed_.begin(), needed_.end(), 0);
+  for (size_t li = 0; li < leaves_.size(); ++li)
+    if (owned_[li])
+      for (int a = leaves_[li]; a >= 0 && !needed_[static_cast<size_t>(a)]; a = tcells[static_cast<size_t>(a)].parent)
+        needed_[static_cast<size_t>(a)] = 1;
 }
 
 void FmmPlan::apply(const double* gamma, Points& out) {
@@ -343,14 +358,14 @@ void FmmPlan::downward_pass() {
   auto local_of = [&](int t) { return local_.data() + static_cast<size_t>(local_slot_[static_cast<size_t>(t)]) * ls; };
   // M2L, up to kTargetBlock sources at a time.
   auto t0 = Clock::now();
-  long m2l_count = 0;
-#pragma omp parallel reduction(+ : m2l_count)
+#pragma omp parallel
   {
     std::vector<double> scratch(static_cast<size_t>(expansion.local_scratch_size()));
     const double* Q[kTargetBlock];
     Vec3 centres[kTargetBlock];
 #pragma omp for schedule(dynamic, 2)
     for (int t = 0; t < nt; ++t) {
+      if (!needed_[static_cast<size_t>(t)]) continue;  // another part's cells
       if (local_slot_[static_cast<size_t>(t)] >= 0) std::fill(local_of(t), local_of(t) + ls, 0.0);
       const int b = lists_.m2l_begin[static_cast<size_t>(t)], e = lists_.m2l_begin[static_cast<size_t>(t) + 1];
       for (int k0 = b; k0 < e; k0 += kTargetBlock) {
@@ -362,10 +377,9 @@ void FmmPlan::downward_pass() {
         }
         expansion.m2l(count, Q, centres, tcells[static_cast<size_t>(t)].centre, local_of(t), scratch.data());
       }
-      m2l_count += e - b;
     }
   }
-  stats_.m2l = m2l_count;
+  stats_.m2l = static_cast<long>(lists_.m2l_source.size());  // the whole evaluation's, in every part
   stats_.m2l_s = seconds_since(t0);
 
   // L2L, level by level from the root's children.
@@ -378,7 +392,9 @@ void FmmPlan::downward_pass() {
 #pragma omp for schedule(static)
       for (int t = begin; t < end; ++t) {
         const OctreeCell& c = tcells[static_cast<size_t>(t)];
-        if (local_slot_[static_cast<size_t>(t)] < 0 || local_slot_[static_cast<size_t>(c.parent)] < 0) continue;
+        if (!needed_[static_cast<size_t>(t)] || local_slot_[static_cast<size_t>(t)] < 0 ||
+            local_slot_[static_cast<size_t>(c.parent)] < 0)
+          continue;
         expansion.l2l(local_of(c.parent), tcells[static_cast<size_t>(c.parent)].centre, c.centre, local_of(t),
                        scratch.data());
       }

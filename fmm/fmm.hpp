@@ -156,7 +156,8 @@ class FmmPlan final : public EvaluationPlan {
   InteractionLists lists_;
   std::vector<int> source_slot_, local_slot_, leaves_;
   TargetShare share_;
-  std::vector<char> owned_;  ///< per entry of leaves_: this part sums it
+  std::vector<char> owned_;   ///< per entry of leaves_: this part sums it
+  std::vector<char> needed_;  ///< per target cell: an owned leaf or an ancestor of one (its M2L, L2L)
   std::vector<double> moments_, curl_, local_;
   std::vector<double> su_, sv_, sw_;  // velocities in target-tree order
 };

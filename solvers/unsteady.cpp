@@ -163,6 +163,15 @@ void UnsteadySolver::scatter_wake_nodes(const Points& x) {
   }
 }
 
+void UnsteadySolver::shared_velocity(VelocityEvaluator& e, const Segments& segments, const Points& x, Points& u) {
+  if (opt_.share.whole()) {
+    e.induced_velocity(segments, x, u);
+    return;
+  }
+  const ShareScope scope(e, opt_.share);  // collective: every process makes this call, in the same order
+  e.induced_velocity(segments, x, u);
+}
+
 void UnsteadySolver::wake_velocity(Points& u) {
   // Free stream + bound lattice + every wake at every wake node, circulations of the last solve.
   // system_'s topology is that of the last solve; the wake may have moved since.
@@ -173,13 +182,7 @@ void UnsteadySolver::wake_velocity(Points& u) {
   for (size_t s = 0; s < surfaces_.size(); ++s) bound.push_back(bound_circulation(s));
   G = gather_circulations(system_, bound, wakes_);
   system_.fill_segments(G, cores_, segs_);
-  VelocityEvaluator& e = wake_evaluator_ ? *wake_evaluator_ : *evaluator_;
-  if (opt_.share.whole()) {
-    e.induced_velocity(segs_, x, u);
-  } else {
-    const ShareScope scope(e, opt_.share);  // collective: every process makes this call
-    e.induced_velocity(segs_, x, u);
-  }
+  shared_velocity(wake_evaluator_ ? *wake_evaluator_ : *evaluator_, segs_, x, u);
   if (verify_now_) verify(x, u);
   u.colwise() += freestream_;
   if (!u.allFinite()) check_wake_nodes(u, "the velocity", false);
@@ -507,7 +510,7 @@ void UnsteadySolver::solve_and_load() {
   {
     ScopedTimer t(times_, "assemble");
     system_.fill_segments(Gw, cores_, segs_);
-    evaluator_->induced_velocity(segs_, cps_, v_wake);
+    shared_velocity(*evaluator_, segs_, cps_, v_wake);
   }
   {
     ScopedTimer t(times_, "solve");
@@ -533,7 +536,7 @@ void UnsteadySolver::solve_and_load() {
     const Points mid = edge_midpoints(system_, edges);
     system_.fill_segments(Gall, cores_, segs_);
     Points v_edge;
-    evaluator_->induced_velocity(segs_, mid, v_edge);
+    shared_velocity(*evaluator_, segs_, mid, v_edge);
     for (size_t k = 0; k < edges.size(); ++k) {
       const auto& e = system_.segments[static_cast<size_t>(edges[k])];
       const int ring = system_.is_bound(e.plus) && lifting_[static_cast<size_t>(e.plus)] ? e.plus : e.minus;

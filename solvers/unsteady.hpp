@@ -154,6 +154,8 @@ class UnsteadySolver {
   void check_wake_nodes(const Points& x, const char* what, bool bounded) const;
   void scatter_wake_nodes(const Points& x);
   void wake_velocity(Points& u);
+  /// e's velocities, split over the processes of opt_.share (an MPI run) when there are several.
+  void shared_velocity(VelocityEvaluator& e, const Segments& segments, const Points& x, Points& u);
   /// Moves the wake nodes one step by the case's scheme (solvers/convection.hpp); u: their velocity.
   void convect_wake(const Points& u);
   void solve_and_load();

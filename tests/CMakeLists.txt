@@ -80,12 +80,14 @@ set_tests_properties(layers.catches_core_including_solvers PROPERTIES
 
 # Runs under `mpirun -np 2` on loopback against one process (tests/mpi_same_loads.sh, docs/mpi.md):
 # the default rotor case (direct summation, and the FMM at 1e-6), and the long-wake case (auto:
-# direct, then the FMM at 1e-2 with cut segments, the error watch, a checkpoint and --restart).
+# direct, then the FMM at 1e-2 with cut segments, the error watch, a checkpoint and --restart),
+# and a rotor over the ground (image segments, Kutta-Joukowski loads from split edge velocities).
 if(FASTWAKE_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   foreach(t IN ITEMS
       "rotor_direct|cases/caradonna-tung/collective-8.toml|--set|simulation.revolutions=3"
       "rotor_fmm|cases/caradonna-tung/collective-8.toml|--set|simulation.revolutions=3|--set|solver.evaluator=fmm"
-      "long_wake|cases/caradonna-tung/long-wake.toml|--set|simulation.revolutions=5|--set|output.checkpoint_every=72|--set|solver.fmm.verify_every=18")
+      "long_wake|cases/caradonna-tung/long-wake.toml|--set|simulation.revolutions=5|--set|output.checkpoint_every=72|--set|solver.fmm.verify_every=18"
+      "ground_kutta_joukowski|cases/ground-effect/rotor.toml|--set|simulation.revolutions=4")
     string(REPLACE "|" ";" args "${t}")
     list(POP_FRONT args name case_file)
     add_test(NAME mpi.${name}
