@@ -89,20 +89,25 @@ class DirectPlan final : public EvaluationPlan {
   TargetShare share_;
 };
 
-/// The default plan: the geometry kept, a fresh evaluation per apply().
+/// The default plan: the geometry kept, a fresh evaluation per apply(), with the share the
+/// evaluator had when the plan was made (as the other plans keep theirs).
 class GenericPlan final : public EvaluationPlan {
  public:
   GenericPlan(VelocityEvaluator& evaluator, const Segments& s, const Points& targets)
-      : evaluator_(evaluator), segments_(s), targets_(targets) {}
+      : evaluator_(evaluator), segments_(s), targets_(targets), share_(evaluator.share()) {}
   void apply(const double* gamma, Points& out) override {
     std::copy(gamma, gamma + segments_.size(), segments_.gamma.begin());
+    const TargetShare before = evaluator_.share();
+    evaluator_.set_share(share_);
     evaluator_.induced_velocity(segments_, targets_, out);
+    evaluator_.set_share(before);
   }
 
  private:
   VelocityEvaluator& evaluator_;
   Segments segments_;
   Points targets_;
+  TargetShare share_;
 };
 
 }  // namespace

@@ -55,7 +55,7 @@ void print_result(const CaseSpec& spec, const RunReport& r, const std::filesyste
 
 }  // namespace
 
-int fastwake_main(int argc, char** argv, const TargetShare& world) {
+int fastwake_main(int argc, char** argv, const ProcessWorld& world) {
   CLI::App app{"FastWake: unsteady vortex-lattice solver with fast wake evaluation", "fastwake"};
   app.set_version_flag("--version", std::string("fastwake ") + FASTWAKE_VERSION);
   app.require_subcommand(1);
@@ -138,7 +138,7 @@ int fastwake_main(int argc, char** argv, const TargetShare& world) {
     return code == 0 ? 0 : 2;
   }
 
-  if (!world.whole() && !run->parsed()) {
+  if (world.launched && !run->parsed()) {
     std::cerr << "fastwake: error: under mpirun only `fastwake run` is distributed (a study spreads over a cluster as a job "
                  "array: fastwake study --emit-slurm; docs/mpi.md)\n";
     return 2;
@@ -217,7 +217,8 @@ int fastwake_main(int argc, char** argv, const TargetShare& world) {
     opt.out_dir = out_dir.empty() ? std::filesystem::path("results") / spec.file.stem() : std::filesystem::path(out_dir);
     opt.threads = threads;
     opt.quiet = quiet;
-    opt.share = world;
+    opt.share = world.share;
+    opt.processes_here = world.on_this_machine;
     if (!restart_dir.empty()) {
       if (!out_dir.empty() && std::filesystem::path(out_dir) != std::filesystem::path(restart_dir))
         throw InputError("--restart " + restart_dir + " writes on in that folder; --out " + out_dir + " names another");
@@ -225,7 +226,7 @@ int fastwake_main(int argc, char** argv, const TargetShare& world) {
       opt.restart = true;
     }
     if (!quiet) std::cerr << "fastwake: running '" << spec.name << "' -> " << opt.out_dir.string() << "\n";
-    if (spec.trim && !world.whole())
+    if (spec.trim && world.launched)
       throw InputError(spec.file.string() + ": a case with [trim] runs several cases one after another; under mpirun only "
                        "a single run is distributed (run it without mpirun)");
     if (spec.trim) {

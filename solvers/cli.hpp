@@ -6,5 +6,11 @@
 #include "fmm/evaluator.hpp"
 
 namespace fastwake {
-int fastwake_main(int argc, char** argv, const TargetShare& world = {});
+/// This process's place in an MPI launch (solvers/mpi_world.hpp); the default: one process.
+struct ProcessWorld {
+  TargetShare share;        ///< part = rank, parts = processes
+  bool launched = false;    ///< started by an MPI launcher (even as a world of one)
+  int on_this_machine = 1;  ///< the processes sharing this machine's memory
+};
+int fastwake_main(int argc, char** argv, const ProcessWorld& world = {});
 }

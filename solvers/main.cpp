@@ -7,14 +7,10 @@
 
 int main(int argc, char** argv) {
   fastwake::keep_freed_memory();
-  try {
-    fastwake::MpiWorld world(argc, argv);
-    // Under mpirun, rank 0 speaks for the run (docs/mpi.md); the others print nothing.
-    if (world.rank() != 0 && (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)))
-      return world.finish(1);
-    return world.finish(fastwake::fastwake_main(argc, argv, world.share()));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fastwake: error: %s\n", e.what());
-    return 2;
+  fastwake::MpiWorld world(argc, argv);  // under mpirun, rank 0 speaks for the run (docs/mpi.md)
+  if (!world.error().empty()) {
+    std::fprintf(stderr, "fastwake: error: %s\n", world.error().c_str());
+    return world.finish(2);
   }
+  return world.finish(fastwake::fastwake_main(argc, argv, world.world()));
 }

@@ -134,10 +134,14 @@ void check_case_limits(const CaseSpec& c) {
   check_geometry(c, build_configuration(c));
 }
 
-void check_memory(const CaseSpec& c) {
+void check_memory(const CaseSpec& c, int processes_here) {
   const ResourceEstimate e = estimate_resources(c);
   std::string source;
-  const double limit = memory_limit(c, source);
+  double limit = memory_limit(c, source);
+  if (processes_here > 1 && !c.max_memory) {  // every process of an MPI run holds the whole state
+    limit /= processes_here;
+    source += ", shared by the " + std::to_string(processes_here) + " processes of this run on it";
+  }
   if (e.total() > limit) {
     std::string advice;
     if (e.matrix_bytes > e.wake_bytes)

@@ -37,7 +37,7 @@ std::string format_bytes(double bytes);
 void check_case_limits(const CaseSpec& c);
 /// The two halves of check_case_limits(): the memory estimate against the limit (before anything
 /// is built), and the generated surfaces' nodes and panels (run_case checks the configuration it runs).
-void check_memory(const CaseSpec& c);
+void check_memory(const CaseSpec& c, int processes_here = 1);
 void check_geometry(const CaseSpec& c, const Configuration& cfg);
 
 }  // namespace fastwake

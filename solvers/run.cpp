@@ -80,7 +80,7 @@ void warn_if_inaccurate(const CaseSpec& c, int n, double error) {
 RunReport run_case(const CaseSpec& c, const RunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   const int threads = use_threads(opt.threads);
-  check_memory(c);  // before anything is built
+  check_memory(c, opt.processes_here);  // before anything is built
   const Configuration cfg = build_configuration(c);
   check_geometry(c, cfg);
   const ReferenceValues ref = resolve_reference(c, cfg.surfaces);

@@ -21,6 +21,8 @@ struct RunOptions {
   /// An MPI run's process (docs/mpi.md): the wake nodes' velocities split over the processes,
   /// outputs, checkpoints and the progress line from part 0 only.
   TargetShare share;
+  /// The processes of the run on this machine: they share its memory (check_memory()).
+  int processes_here = 1;
 };
 
 /// Runs the case and writes its outputs in opt.out_dir. Throws NumericalFault when the simulation

@@ -78,10 +78,18 @@ set_tests_properties(layers.catches_core_including_solvers PROPERTIES
                      PASS_REGULAR_EXPRESSION "core/uses_solver.hpp: #include \"solvers/run.hpp\"")
 
 
-# Runs under `mpirun -np 2` on loopback against one process (tests/mpi_same_loads.sh, docs/mpi.md):
+# Runs under `mpirun -np 2` on loopback against one process (tests/mpi/same_loads.sh, docs/mpi.md):
 # the default rotor case (direct summation, and the FMM at 1e-6), and the long-wake case (auto:
 # direct, then the FMM at 1e-2 with cut segments, the error watch, a checkpoint and --restart),
 # and a rotor over the ground (image segments, Kutta-Joukowski loads from split edge velocities).
+# OpenMPI's mpirun (the script's --oversubscribe and OMPI_* settings are OpenMPI's).
+if(FASTWAKE_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE fastwake_mpiexec_version ERROR_QUIET)
+  if(NOT fastwake_mpiexec_version MATCHES "Open MPI|OpenRTE")
+    message(STATUS "${MPIEXEC_EXECUTABLE} is not OpenMPI's: the mpi.* tests are left out")
+    set(MPIEXEC_EXECUTABLE "")
+  endif()
+endif()
 if(FASTWAKE_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   foreach(t IN ITEMS
       "rotor_direct|cases/caradonna-tung/collective-8.toml|--set|simulation.revolutions=3"
@@ -91,8 +99,18 @@ if(FASTWAKE_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
     string(REPLACE "|" ";" args "${t}")
     list(POP_FRONT args name case_file)
     add_test(NAME mpi.${name}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_same_loads.sh $<TARGET_FILE:fastwake> ${MPIEXEC_EXECUTABLE}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/same_loads.sh $<TARGET_FILE:fastwake> ${MPIEXEC_EXECUTABLE}
                      ${CMAKE_CURRENT_BINARY_DIR}/mpi/${name} ${PROJECT_SOURCE_DIR}/${case_file} ${args})
     set_tests_properties(mpi.${name} PROPERTIES TIMEOUT 600 PROCESSORS 2)
   endforeach()
+  # A numerical fault (exit code 3) stops every process at the same step; rank 0 keeps the rows.
+  add_test(NAME mpi.fault_collision
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/same_loads.sh $<TARGET_FILE:fastwake> ${MPIEXEC_EXECUTABLE}
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi/fault_collision ${CMAKE_CURRENT_SOURCE_DIR}/mpi/collision.toml)
+  set_tests_properties(mpi.fault_collision PROPERTIES TIMEOUT 300 PROCESSORS 2 ENVIRONMENT FASTWAKE_EXPECT_CODE=3)
+  # What an MPI launch refuses (exit code 2): different P2P kernels, commands other than run.
+  add_test(NAME mpi.refusals
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/refusals.sh $<TARGET_FILE:fastwake> ${MPIEXEC_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR}/cases/caradonna-tung/collective-8.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi/refusals)
+  set_tests_properties(mpi.refusals PROPERTIES TIMEOUT 300 PROCESSORS 2)
 endif()

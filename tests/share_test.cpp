@@ -3,7 +3,7 @@
 // the whole evaluation, for every evaluator, through induced_velocity and plans, and "auto" must
 // make the same choices as in one process (its counts are summed too). The parts here are threads
 // of this process whose sum_over_parts meets at a barrier, as MPI_Allreduce does for ranks; the
-// runs under mpirun are the ctest entries mpi.* (tests/CMakeLists.txt).
+// runs under mpirun are the ctest entries mpi.* (tests/mpi/same_loads.sh).
 #include <gtest/gtest.h>
 
 #include <barrier>

@@ -3,8 +3,10 @@
 # spanwise tables must be the same bits, summary.json the same results (its timings aside), and a
 # run killed after a checkpoint and continued under mpirun with --restart must write the
 # uninterrupted run's loads.csv. One OpenMP thread per process; loopback only.
+# FASTWAKE_EXPECT_CODE=3: both runs must stop with exit code 3 (a numerical fault) and keep the
+# same loads.csv rows.
 #
-#   tests/mpi_same_loads.sh FASTWAKE MPIEXEC OUT_DIR CASE [fastwake run options, e.g. --set k=v]
+#   tests/mpi/same_loads.sh FASTWAKE MPIEXEC OUT_DIR CASE [fastwake run options, e.g. --set k=v]
 set -euo pipefail
 exe=$1 mpiexec=$2 out=$3 case=$4
 shift 4
@@ -16,13 +18,18 @@ rm -rf "$out"
 mkdir -p "$out"
 mpi() { "$mpiexec" -np 2 --oversubscribe "$exe" "$@"; }
 
-"$exe" run "$case" --quiet --out "$out/one" "$@"
-mpi run "$case" --quiet --out "$out/two" "$@"
+expect=${FASTWAKE_EXPECT_CODE:-0}
 status=0
+code=0; "$exe" run "$case" --quiet --out "$out/one" "$@" || code=$?
+[ "$code" = "$expect" ] || { echo "one process: exit code $code, expected $expect"; exit 1; }
+code=0; mpi run "$case" --quiet --out "$out/two" "$@" || code=$?
+[ "$code" = "$expect" ] || { echo "mpirun -np 2: exit code $code, expected $expect"; exit 1; }
+echo "exit code $expect in one process and under mpirun"
 for f in loads.csv spanwise.csv azimuthal.csv; do
   [ -f "$out/one/$f" ] || continue
   if cmp -s "$out/one/$f" "$out/two/$f"; then echo "same bits: $f"; else echo "DIFFERENT: $f"; status=1; fi
 done
+[ "$expect" = 0 ] || exit $status  # a stopped run writes no summary.json
 /usr/bin/python3 - "$out/one/summary.json" "$out/two/summary.json" <<'PY' || status=1
 import json, sys
 def results(path):
