@@ -53,5 +53,11 @@ if [ -f "$out/two/checkpoint.h5" ]; then
   mpi run "$case" --quiet --restart "$out/restart" "$@"
   if cmp -s "$out/one/loads.csv" "$out/restart/loads.csv"; then echo "same bits after --restart under mpirun: loads.csv"
   else echo "DIFFERENT after --restart: loads.csv"; status=1; fi
+  # The MPI run's checkpoint continued in one process.
+  cp -r "$out/two" "$out/restart-one"
+  rm -f "$out/restart-one/summary.json"
+  "$exe" run "$case" --quiet --restart "$out/restart-one" "$@"
+  if cmp -s "$out/one/loads.csv" "$out/restart-one/loads.csv"; then echo "same bits after --restart in one process: loads.csv"
+  else echo "DIFFERENT after --restart in one process: loads.csv"; status=1; fi
 fi
 exit $status
