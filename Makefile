@@ -81,7 +81,7 @@ fuzz: deps
 # unsteady runs and the thread-count determinism runs, two threads each. libomp's OMPT tool
 # libarcher tells ThreadSanitizer about OpenMP's synchronisation; any report fails the target.
 TSAN_DIR   := build/tsan
-TSAN_TESTS := evaluator_test p2p_test treecode_test fmm_test plan_test linear_test closed_body_test unsteady_test reliability_test
+TSAN_TESTS := evaluator_test p2p_test treecode_test fmm_test plan_test share_test linear_test closed_body_test unsteady_test reliability_test
 tsan: DEB_PACKAGES += clang libomp-dev libclang-rt-dev
 tsan: deps
 	cmake --preset tsan
