@@ -97,10 +97,8 @@ class GenericPlan final : public EvaluationPlan {
       : evaluator_(evaluator), segments_(s), targets_(targets), share_(evaluator.share()) {}
   void apply(const double* gamma, Points& out) override {
     std::copy(gamma, gamma + segments_.size(), segments_.gamma.begin());
-    const TargetShare before = evaluator_.share();
-    evaluator_.set_share(share_);
+    const ShareScope scope(evaluator_, share_);
     evaluator_.induced_velocity(segments_, targets_, out);
-    evaluator_.set_share(before);
   }
 
  private:

@@ -5,6 +5,7 @@
 // or the FMM per evaluation.
 #include <cmath>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <vector>
 #include <stdexcept>
@@ -53,6 +54,15 @@ struct TargetShare {
   void sum(double* data, size_t n) const {
     if (!whole() && n > 0) sum_over_parts(data, n);
   }
+  /// Sums counts over the parts in place (as doubles: exact below 2⁵³).
+  void sum_counts(std::initializer_list<long*> counts) const {
+    if (whole()) return;
+    std::vector<double> v;
+    for (long* c : counts) v.push_back(static_cast<double>(*c));
+    sum(v.data(), v.size());
+    size_t k = 0;
+    for (long* c : counts) *c = static_cast<long>(v[k++]);
+  }
 };
 
 /// What an evaluator prepares from geometry alone, to be applied to many sets of circulations:
@@ -97,16 +107,19 @@ class VelocityEvaluator {
   TargetShare share_;
 };
 
-/// Sets `evaluator`'s share for one scope (one distributed evaluation), then makes it whole again.
+/// Sets `evaluator`'s share for one scope (one distributed evaluation), then restores the one before.
 class ShareScope {
  public:
-  ShareScope(VelocityEvaluator& evaluator, const TargetShare& share) : e_(evaluator) { e_.set_share(share); }
-  ~ShareScope() { e_.set_share(TargetShare{}); }
+  ShareScope(VelocityEvaluator& evaluator, const TargetShare& share) : e_(evaluator), before_(evaluator.share()) {
+    e_.set_share(share);
+  }
+  ~ShareScope() { e_.set_share(before_); }
   ShareScope(const ShareScope&) = delete;
   ShareScope& operator=(const ShareScope&) = delete;
 
  private:
   VelocityEvaluator& e_;
+  TargetShare before_;
 };
 
 /// Exact summation with the shared P2P kernel (fmm/p2p.hpp, the law of SegmentKernel): OpenMP over

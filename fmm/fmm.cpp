@@ -266,14 +266,7 @@ void FmmPlan::apply(const double* gamma, Points& out) {
   downward_pass();
   near_field();
   stats_.near_s += prepare_s;
-  if (!share_.whole()) {  // the parts' counts: every process gets the whole evaluation's
-    double counts[3] = {static_cast<double>(stats_.near_pairs), static_cast<double>(stats_.m2p),
-                        static_cast<double>(stats_.far_terms)};
-    share_.sum(counts, 3);
-    stats_.near_pairs = static_cast<long>(counts[0]);
-    stats_.m2p = static_cast<long>(counts[1]);
-    stats_.far_terms = static_cast<long>(counts[2]);
-  }
+  share_.sum_counts({&stats_.near_pairs, &stats_.m2p, &stats_.far_terms});  // every part gets the whole's
   stats_.work = fmm_work(stats_, eval_.parameters().order, static_cast<long>(sources_tree_.segments().size()));
   const auto& order = targets_tree_.order();
   for (size_t i = 0; i < order.size(); ++i) {

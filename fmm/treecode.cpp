@@ -214,11 +214,7 @@ void TreecodeEvaluator::induced_velocity(const Segments& segments, const Points&
   }
   if (!share_.whole()) {
     share_.sum(out.data(), static_cast<size_t>(out.size()));
-    double counts[3] = {static_cast<double>(far_evaluations), static_cast<double>(near_pairs), static_cast<double>(far_terms)};
-    share_.sum(counts, 3);
-    far_evaluations = static_cast<long>(counts[0]);
-    near_pairs = static_cast<long>(counts[1]);
-    far_terms = static_cast<long>(counts[2]);
+    share_.sum_counts({&far_evaluations, &near_pairs, &far_terms});
   }
   stats_.far_evaluations = far_evaluations;
   stats_.near_pairs = near_pairs;
